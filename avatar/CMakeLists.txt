@@ -1,0 +1,3 @@
+file(GLOB AVATAR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(toonface_avatar STATIC ${AVATAR_SOURCES})
+target_link_libraries(toonface_avatar PUBLIC toonface_common PRIVATE PkgConfig::OSMESA)

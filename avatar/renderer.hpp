@@ -1,0 +1,37 @@
+// Offscreen renderer of the cartoon rig (OSMesa, gallium llvmpipe).
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+
+#include "avatar/rig_params.hpp"
+#include "common/image.hpp"
+#include "common/result.hpp"
+
+namespace toonface::avatar {
+
+struct RenderSettings {
+  int width_px = 640;   // 16..1920
+  int height_px = 480;  // 16..1080
+  // Background RGBA 0..255; alpha 0 gives a transparent background.
+  std::array<int, 4> background_rgba = {48, 160, 96, 255};
+};
+
+// Owns an OSMesa context. Not thread-safe: create, render and destroy on the
+// same thread (the context is current on it).
+class Renderer {
+ public:
+  // Fails (with a message) when OSMesa cannot create a context or the
+  // driver is softpipe rather than llvmpipe.
+  static Result<std::unique_ptr<Renderer>> create(const RenderSettings& settings);
+  virtual ~Renderer() = default;
+
+  // Draws one frame. The view is top-down RGBA (kRgba32) and stays valid
+  // until the next render() or the renderer's destruction.
+  virtual ImageView render(const RigParams& params) = 0;
+
+  virtual const std::string& gl_renderer() const = 0;  // GL_RENDERER string
+};
+
+}  // namespace toonface::avatar

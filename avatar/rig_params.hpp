@@ -1,0 +1,21 @@
+// What drives the cartoon: the rig's parameters after mapping.
+#pragma once
+
+namespace toonface::avatar {
+
+// Angles in degrees (same signs as the tracker's head pose: yaw > 0 turns the
+// character toward the image's left, pitch > 0 lifts the chin, roll > 0
+// tilts clockwise in the image). Every other parameter is 0..1.
+struct RigParams {
+  double yaw_deg = 0;
+  double pitch_deg = 0;
+  double roll_deg = 0;
+  double eye_open_left = 1;   // image's left
+  double eye_open_right = 1;
+  double brow_left = 0;       // 0 rest .. 1 raised
+  double brow_right = 0;
+  double mouth_open = 0;
+  double smile = 0;           // 0 neutral .. 1 full smile
+};
+
+}  // namespace toonface::avatar

@@ -1,0 +1,5 @@
+#pragma once
+
+namespace toonface::daemon {
+const char* version();
+}  // namespace toonface::daemon

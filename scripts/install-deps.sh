@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package toonface needs to build, run and test.
+# Idempotent: packages already present are left as they are.
+set -euo pipefail
+
+packages=(
+  # toolchain
+  build-essential cmake pkg-config clang-format
+  # vision
+  libopencv-dev opencv-data libdlib-dev libdlib-data libsvm-dev libeigen3-dev
+  libblas-dev liblapack-dev libgif-dev libjpeg-dev libpng-dev
+  # rendering
+  libosmesa6-dev libglfw3-dev libgl-dev
+  # media
+  libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libx264-dev ffmpeg
+  linux-libc-dev v4l-utils
+  # config, cli, logging, json
+  libtomlplusplus-dev libcli11-dev libspdlog-dev nlohmann-json3-dev libsystemd-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO="sudo"
+echo "install-deps: installing ${missing[*]}"
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,26 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per folder of unit tests: tests/<name>/*.cpp -> test_<name>.
+function(toonface_test_folder name)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(test_${name} ${sources})
+  target_link_libraries(test_${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_include_directories(test_${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(test_${name} PRIVATE
+    TOONFACE_DEFAULT_DATA_DIR="${TOONFACE_DEFAULT_DATA_DIR}"
+    TOONFACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    TOONFACE_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    TOONFACE_EXE="$<TARGET_FILE:toonface>")
+  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "TOONFACE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endfunction()
+
+toonface_test_folder(common toonface_common)
+toonface_test_folder(io toonface_io)
+toonface_test_folder(tracker toonface_tracker opencv_imgcodecs opencv_videoio)
+toonface_test_folder(avatar toonface_avatar opencv_imgcodecs)
+toonface_test_folder(daemon toonface_daemon)

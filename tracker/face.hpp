@@ -1,0 +1,51 @@
+// Value types the tracker produces. Pixel coordinates are 0-based pixel
+// centres of the analysed image; landmarks are in iBUG 68-point order.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <opencv2/core/types.hpp>
+
+namespace toonface::tracker {
+
+inline constexpr int kLandmarkCount = 68;
+
+struct Landmarks {
+  std::array<cv::Point2f, kLandmarkCount> points_px{};
+};
+
+// Degrees. yaw > 0: the face turns toward the image's left (the subject's
+// right); pitch > 0: chin up; roll > 0: head tilts clockwise in the image.
+struct HeadPose {
+  double yaw_deg = 0;
+  double pitch_deg = 0;
+  double roll_deg = 0;
+};
+
+// Local expression measures, E = E_mouth + E_eye_l + E_eye_r in the paper.
+// "left"/"right" are as seen in the image.
+struct Expression {
+  double smile = 0;           // 0 (neutral) .. 100 (laugh)
+  double eye_open_left = 1;   // 0 closed .. 1 open
+  double eye_open_right = 1;
+  double mouth_open = 0;      // 0 closed .. 1 wide open
+};
+
+struct Face {
+  cv::Rect box_px;
+  Landmarks landmarks;
+  HeadPose pose;
+  Expression expression;
+};
+
+// What the tracker publishes for each analysed frame.
+struct FaceState {
+  std::int64_t capture_time_us = 0;
+  std::uint64_t frame_sequence = 0;
+  bool tracked = false;
+  Face face;  // meaningful only when tracked
+};
+
+}  // namespace toonface::tracker

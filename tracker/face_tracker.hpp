@@ -1,0 +1,41 @@
+// Face detection, 68-point landmark fitting, head pose and expression.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "common/result.hpp"
+#include "tracker/face.hpp"
+
+namespace toonface::tracker {
+
+struct TrackerSettings {
+  // dlib's 68-point ERT model (from Debian's libdlib-data).
+  std::string shape_model_path = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
+  // The geometric pose mapping fitted on GENKI-4K (models/pose_geometric.json).
+  std::string pose_model_path;
+  // Video: detect on a frame scaled by this factor (0 < s <= 1).
+  double detect_scale = 0.5;
+};
+
+// Not thread-safe: one thread (the track thread, or a CLI command) owns a
+// tracker. Models are loaded once, in create().
+class FaceTracker {
+ public:
+  // Errors name the model file and the problem ("...: wrong format version 3, expected 1").
+  static Result<std::unique_ptr<FaceTracker>> create(const TrackerSettings& settings);
+  virtual ~FaceTracker() = default;
+
+  // Still images: every face found, largest first. `gray` is CV_8UC1.
+  // assume_face: the whole image is the face box (tight crops like GENKI's).
+  virtual std::vector<Face> find_faces(const cv::Mat& gray, bool assume_face) = 0;
+
+  // Video: the next frame of a sequence. `gray` is CV_8UC1.
+  virtual FaceState track(const cv::Mat& gray, std::int64_t capture_time_us,
+                          std::uint64_t frame_sequence) = 0;
+};
+
+}  // namespace toonface::tracker
