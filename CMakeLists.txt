@@ -47,3 +47,11 @@ if(TOONFACE_BUILD_TESTS)
   add_subdirectory(tests)
   add_subdirectory(bench)
 endif()
+
+include(GNUInstallDirs)
+install(TARGETS toonface RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/toonface/models
+        FILES_MATCHING PATTERN "*.json" PATTERN "*.model" PATTERN "*.md")
+install(FILES config/toonface.toml DESTINATION /etc/toonface)
+install(FILES systemd/toonface.service DESTINATION lib/systemd/system)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})

@@ -1,3 +1,5 @@
 file(GLOB AVATAR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(toonface_avatar STATIC ${AVATAR_SOURCES})
-target_link_libraries(toonface_avatar PUBLIC toonface_common PRIVATE PkgConfig::OSMESA)
+# libOSMesa exports the GL entry points itself, so no separate libGL.
+target_link_libraries(toonface_avatar PUBLIC toonface_common PRIVATE PkgConfig::OSMESA
+                      spdlog::spdlog)

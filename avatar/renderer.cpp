@@ -1,1 +1,202 @@
-// placeholder until the renderer lands
+#include "avatar/renderer.hpp"
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/gl.h>
+#include <GL/glext.h>
+#include <GL/osmesa.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "avatar/character.hpp"
+#include "avatar/scene.hpp"
+
+namespace toonface::avatar {
+namespace {
+
+constexpr const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec2 a_pos_px;
+layout(location = 1) in vec4 a_rgba;
+uniform vec2 u_px_to_ndc;
+out vec4 v_rgba;
+void main() {
+  gl_Position = vec4(a_pos_px.x * u_px_to_ndc.x - 1.0, 1.0 - a_pos_px.y * u_px_to_ndc.y, 0.0, 1.0);
+  v_rgba = a_rgba;
+}
+)";
+
+constexpr const char* kFragmentShader = R"(#version 330 core
+in vec4 v_rgba;
+out vec4 o_rgba;
+void main() { o_rgba = v_rgba; }
+)";
+
+Result<GLuint> compile(GLenum type, const char* source) {
+  const GLuint shader = glCreateShader(type);
+  glShaderSource(shader, 1, &source, nullptr);
+  glCompileShader(shader);
+  GLint ok = 0;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (ok == GL_TRUE) return shader;
+  char log[1024] = {};
+  glGetShaderInfoLog(shader, sizeof(log), nullptr, log);
+  glDeleteShader(shader);
+  return Error{std::string("OSMesa: shader does not compile: ") + log};
+}
+
+class GlRenderer final : public Renderer {
+ public:
+  GlRenderer(const RenderSettings& settings, OSMesaContext context)
+      : settings_(settings),
+        context_(context),
+        scene_(default_character(), settings.width_px, settings.height_px, settings.antialias),
+        pixels_(static_cast<std::size_t>(settings.width_px) * settings.height_px * 4) {}
+
+  ~GlRenderer() override {
+    if (make_current()) {
+      glDeleteBuffers(1, &vbo_);
+      glDeleteVertexArrays(1, &vao_);
+      glDeleteProgram(program_);
+    }
+    OSMesaDestroyContext(context_);
+  }
+
+  Status init() {
+    if (!make_current()) return Error{"OSMesa: OSMesaMakeCurrent failed"};
+    // Rows top-down in our buffer, as ImageView wants, without a CPU flip.
+    OSMesaPixelStore(OSMESA_Y_UP, 0);
+    const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    gl_renderer_ = renderer != nullptr ? renderer : "";
+    spdlog::info("avatar: GL_RENDERER = {}", gl_renderer_);
+    if (gl_renderer_.find("softpipe") != std::string::npos) {
+      return Error{"OSMesa: the driver is softpipe (" + gl_renderer_ +
+                   "), too slow for live rendering; llvmpipe is needed (unset GALLIUM_DRIVER "
+                   "or set it to llvmpipe)"};
+    }
+    auto vs = compile(GL_VERTEX_SHADER, kVertexShader);
+    if (!vs) return vs.error();
+    auto fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
+    if (!fs) return fs.error();
+    program_ = glCreateProgram();
+    glAttachShader(program_, *vs);
+    glAttachShader(program_, *fs);
+    glLinkProgram(program_);
+    glDeleteShader(*vs);
+    glDeleteShader(*fs);
+    GLint linked = 0;
+    glGetProgramiv(program_, GL_LINK_STATUS, &linked);
+    if (linked != GL_TRUE) return Error{"OSMesa: shader program does not link"};
+    glUseProgram(program_);
+    glUniform2f(glGetUniformLocation(program_, "u_px_to_ndc"), 2.0f / settings_.width_px,
+                2.0f / settings_.height_px);
+
+    glGenVertexArrays(1, &vao_);
+    glBindVertexArray(vao_);
+    glGenBuffers(1, &vbo_);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+                          reinterpret_cast<const void*>(offsetof(Vertex, x_px)));
+    glEnableVertexAttribArray(1);
+    glVertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(Vertex),
+                          reinterpret_cast<const void*>(offsetof(Vertex, rgba)));
+
+    glViewport(0, 0, settings_.width_px, settings_.height_px);
+    glDisable(GL_DEPTH_TEST);
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);  // colours are premultiplied
+    const auto& bg = settings_.background_rgba;
+    const float alpha = bg[3] / 255.0f;
+    glClearColor(bg[0] / 255.0f * alpha, bg[1] / 255.0f * alpha, bg[2] / 255.0f * alpha, alpha);
+    const GLenum error = glGetError();
+    if (error != GL_NO_ERROR)
+      return Error{"OSMesa: GL error " + std::to_string(error) + " in setup"};
+    return Status::success();
+  }
+
+  ImageView render(const RigParams& params) override {
+    TOONFACE_CHECK(make_current(), "OSMesaMakeCurrent failed on an initialised context");
+    const std::span<const Vertex> vertices = scene_.build(params);
+    glClear(GL_COLOR_BUFFER_BIT);
+    // Orphaning the buffer each frame avoids waiting on the previous draw.
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size_bytes()), vertices.data(),
+                 GL_STREAM_DRAW);
+    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(vertices.size()));
+    glFinish();  // OSMesa copies the frame into pixels_ here
+    if (settings_.background_rgba[3] < 255) unpremultiply();
+    return ImageView{pixels_.data(), settings_.width_px, settings_.height_px,
+                     settings_.width_px * 4, PixelFormat::kRgba32};
+  }
+
+  const std::string& gl_renderer() const override { return gl_renderer_; }
+
+ private:
+  bool make_current() {
+    if (OSMesaGetCurrentContext() == context_) return true;
+    return OSMesaMakeCurrent(context_, pixels_.data(), GL_UNSIGNED_BYTE, settings_.width_px,
+                             settings_.height_px) == GL_TRUE;
+  }
+
+  // The view promises straight alpha; blending produced premultiplied.
+  void unpremultiply() {
+    for (std::size_t i = 0; i < pixels_.size(); i += 4) {
+      const unsigned a = pixels_[i + 3];
+      if (a == 0 || a == 255) continue;
+      for (int c = 0; c < 3; ++c) {
+        pixels_[i + c] =
+            static_cast<std::uint8_t>(std::min(255u, (pixels_[i + c] * 255u + a / 2) / a));
+      }
+    }
+  }
+
+  RenderSettings settings_;
+  OSMesaContext context_;
+  SceneBuilder scene_;
+  std::vector<std::uint8_t> pixels_;
+  std::string gl_renderer_;
+  GLuint program_ = 0;
+  GLuint vao_ = 0;
+  GLuint vbo_ = 0;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<Renderer>> Renderer::create(const RenderSettings& settings) {
+  if (settings.width_px < 16 || settings.width_px > 1920 || settings.height_px < 16 ||
+      settings.height_px > 1080) {
+    return Error{"renderer: size " + std::to_string(settings.width_px) + "x" +
+                 std::to_string(settings.height_px) + " is outside 16x16..1920x1080"};
+  }
+  for (int channel : settings.background_rgba) {
+    if (channel < 0 || channel > 255) {
+      return Error{"renderer: background channel " + std::to_string(channel) +
+                   " is outside 0..255"};
+    }
+  }
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         0,
+                         OSMESA_STENCIL_BITS,
+                         0,
+                         OSMESA_ACCUM_BITS,
+                         0,
+                         OSMESA_PROFILE,
+                         OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION,
+                         3,
+                         OSMESA_CONTEXT_MINOR_VERSION,
+                         3,
+                         0};
+  OSMesaContext context = OSMesaCreateContextAttribs(attribs, nullptr);
+  if (context == nullptr) return Error{"OSMesa: cannot create a GL 3.3 core context"};
+  auto renderer = std::make_unique<GlRenderer>(settings, context);
+  if (Status status = renderer->init(); !status) return status.error();
+  return std::unique_ptr<Renderer>(std::move(renderer));
+}
+
+}  // namespace toonface::avatar

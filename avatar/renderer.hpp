@@ -16,14 +16,17 @@ struct RenderSettings {
   int height_px = 480;  // 16..1080
   // Background RGBA 0..255; alpha 0 gives a transparent background.
   std::array<int, 4> background_rgba = {48, 160, 96, 255};
+  // A 1 px feather on every edge: smooth edges, but about 2x the frame time
+  // at 640x480 (more, thinner triangles for llvmpipe to set up).
+  bool antialias = true;
 };
 
 // Owns an OSMesa context. Not thread-safe: create, render and destroy on the
 // same thread (the context is current on it).
 class Renderer {
  public:
-  // Fails (with a message) when OSMesa cannot create a context or the
-  // driver is softpipe rather than llvmpipe.
+  // Fails (with a message) when the settings are out of range, OSMesa cannot
+  // create a context, or the driver is softpipe rather than llvmpipe.
   static Result<std::unique_ptr<Renderer>> create(const RenderSettings& settings);
   virtual ~Renderer() = default;
 

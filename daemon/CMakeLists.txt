@@ -8,8 +8,10 @@ target_link_libraries(toonface_daemon
          opencv_imgproc opencv_imgcodecs spdlog::spdlog tomlplusplus::tomlplusplus
          nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads
   PRIVATE PkgConfig::SYSTEMD)
+include(GNUInstallDirs)
 target_compile_definitions(toonface_daemon PUBLIC
-  TOONFACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  TOONFACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TOONFACE_INSTALLED_MODELS_DIR="${CMAKE_INSTALL_FULL_DATADIR}/toonface/models")
 
 add_executable(toonface main.cpp)
 target_link_libraries(toonface PRIVATE toonface_daemon)

@@ -1,1 +1,115 @@
-int main() { return 0; }
+// toonface: a webcam in, a cartoon avatar out.
+#include <CLI/CLI.hpp>
+
+#include "daemon/commands.hpp"
+#include "daemon/signals.hpp"
+#include "daemon/version.hpp"
+
+namespace td = toonface::daemon;
+
+namespace {
+
+// CLI11 validator for "WxH" with even sides within the encoders' limits.
+struct SizeValidator : CLI::Validator {
+  SizeValidator() {
+    name_ = "WxH";
+    func_ = [](const std::string& text) -> std::string {
+      const auto size = td::parse_size(text);
+      if (!size) return "expected WIDTHxHEIGHT, e.g. 640x480";
+      if (size->width_px < 16 || size->width_px > 1920 || size->height_px < 16 ||
+          size->height_px > 1080)
+        return "size must be within 16x16..1920x1080";
+      return {};
+    };
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Before any thread exists, so every thread inherits the mask and only
+  // the signal watcher sees these signals.
+  td::block_control_signals();
+
+  CLI::App app{"toonface: turns a webcam into a live cartoon avatar"};
+  app.set_version_flag("--version", td::version());
+  app.require_subcommand(1);
+  const SizeValidator size_validator;
+
+  td::RunArgs run;
+  auto* run_cmd = app.add_subcommand("run", "Run the daemon in the foreground (systemd runs this)");
+  run_cmd->add_option("--config", run.config_path, "Config file")
+      ->default_val("/etc/toonface/toonface.toml");
+
+  td::ReplayArgs replay;
+  std::string replay_size = "640x480";
+  auto* replay_cmd = app.add_subcommand("replay", "Run the pipeline on a recorded video");
+  replay_cmd->add_option("input", replay.input, "Video file")->required();
+  replay_cmd->add_option("--output,-o", replay.outputs,
+                         "Output URL: out.mp4, out.mkv, rtp://HOST:PORT, v4l2:/dev/videoN")
+      ->required();
+  replay_cmd->add_option("--sdp", replay.sdp_path, "SDP file for an rtp:// output");
+  replay_cmd->add_flag("--realtime", replay.realtime, "Pace the input at the file's own rate");
+  replay_cmd->add_option("--fps", replay.fps, "Output frame rate")->check(CLI::Range(1, 120));
+  replay_cmd->add_option("--size", replay_size, "Output size WxH")->check(size_validator);
+  replay_cmd->add_option("--config", replay.config_path, "Tracker/avatar settings from a config");
+
+  td::TrackImageArgs track_image;
+  auto* track_image_cmd =
+      app.add_subcommand("track-image", "Track faces in still images, one JSON line per image");
+  track_image_cmd->add_option("images", track_image.images, "Image files")->required();
+  track_image_cmd->add_flag("--assume-face", track_image.assume_face,
+                            "Use the whole image as the face box (tight crops)");
+
+  td::TrackVideoArgs track_video;
+  auto* track_video_cmd =
+      app.add_subcommand("track-video", "Track a face through a video, one JSON line per frame");
+  track_video_cmd->add_option("input", track_video.input, "Video file")->required();
+
+  td::RenderArgs render;
+  std::string render_size = "640x480";
+  auto* render_cmd = app.add_subcommand("render", "Render one avatar frame to a PNG");
+  render_cmd->add_option("--param,-p", render.params, "NAME=VALUE (angles in degrees, else 0..1)");
+  render_cmd->add_option("--out", render.out_path, "Output PNG")->required();
+  render_cmd->add_option("--size", render_size, "Size WxH")->check(size_validator);
+
+  td::BenchArgs bench;
+  auto* bench_cmd =
+      app.add_subcommand("bench", "Per-stage and end-to-end timings on a recorded video");
+  bench_cmd->add_option("input", bench.input, "Video file")->required();
+  bench_cmd->add_option("--cores", bench.cores, "Measure on this many cores only (default: 1, then 2)")
+      ->check(CLI::Range(0, 64));
+
+  auto* train_cmd = app.add_subcommand("train", "Fit a model from data");
+  train_cmd->require_subcommand(1);
+  td::TrainPoseArgs train_pose;
+  auto* train_pose_cmd =
+      train_cmd->add_subcommand("pose", "Fit the geometric pose mapping on GENKI-4K");
+  train_pose_cmd->add_option("--data", train_pose.data_dir, "GENKI-4K folder")->required();
+  train_pose_cmd->add_option("--out", train_pose.out_path, "Model file to write")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? td::kExitOk : td::kExitUsage;
+  }
+
+  if (*run_cmd) return td::run_daemon(run);
+  if (*replay_cmd) {
+    const auto size = td::parse_size(replay_size);
+    replay.width_px = size->width_px;
+    replay.height_px = size->height_px;
+    return td::run_replay(replay);
+  }
+  if (*track_image_cmd) return td::run_track_image(track_image);
+  if (*track_video_cmd) return td::run_track_video(track_video);
+  if (*render_cmd) {
+    const auto size = td::parse_size(render_size);
+    render.width_px = size->width_px;
+    render.height_px = size->height_px;
+    return td::run_render(render);
+  }
+  if (*bench_cmd) return td::run_bench(bench);
+  if (*train_pose_cmd) return td::run_train_pose(train_pose);
+  return td::kExitUsage;
+}

@@ -24,3 +24,13 @@ toonface_test_folder(io toonface_io)
 toonface_test_folder(tracker toonface_tracker opencv_imgcodecs opencv_videoio)
 toonface_test_folder(avatar toonface_avatar opencv_imgcodecs)
 toonface_test_folder(daemon toonface_daemon)
+
+# The pipeline's threads with fake stages, built from its own sources so the
+# sanitizer builds (TSan, ASan/UBSan) need not compile dlib or the renderer.
+toonface_test_folder(pipeline toonface_io opencv_imgproc spdlog::spdlog)
+if(TARGET test_pipeline)
+  target_sources(test_pipeline PRIVATE
+    ${PROJECT_SOURCE_DIR}/daemon/pipeline.cpp ${PROJECT_SOURCE_DIR}/avatar/mapper.cpp)
+endif()
+toonface_test_folder(integration nlohmann_json::nlohmann_json)
+add_dependencies(test_integration toonface)

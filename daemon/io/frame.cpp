@@ -38,7 +38,9 @@ FrameLease& FrameLease::operator=(FrameLease&& other) noexcept {
   return *this;
 }
 
-FrameLease::~FrameLease() { release(); }
+FrameLease::~FrameLease() {
+  release();
+}
 
 void FrameLease::release() {
   if (!storage_) return;
@@ -72,9 +74,13 @@ std::optional<FrameLease> FramePool::acquire() {
   return FrameLease(storage_, index, buffer.data(), buffer.size());
 }
 
-std::size_t FramePool::buffer_bytes() const { return storage_->buffers.front().size(); }
+std::size_t FramePool::buffer_bytes() const {
+  return storage_->buffers.front().size();
+}
 
-int FramePool::buffer_count() const { return static_cast<int>(storage_->buffers.size()); }
+int FramePool::buffer_count() const {
+  return static_cast<int>(storage_->buffers.size());
+}
 
 int FramePool::free_count() const {
   std::lock_guard lock(storage_->mutex);

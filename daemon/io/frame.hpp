@@ -72,7 +72,9 @@ struct Frame {
   int stride_bytes = 0;
   PixelFormat format = PixelFormat::kBgr24;
   std::int64_t capture_time_us = 0;  // source clock, first frame near 0
-  std::uint64_t sequence = 0;        // 0-based, counts every frame the source delivered
+  // 0-based index of the frame in the source's stream; frames the source
+  // consumed but dropped (no free pool buffer) leave gaps.
+  std::uint64_t sequence = 0;
 
   ImageView view() const {
     return ImageView{pixels.data(), width_px, height_px, stride_bytes, format};

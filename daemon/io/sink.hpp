@@ -21,7 +21,8 @@ struct OutputSpec {
   std::string target;  // file path, "rtp://host:port", or device path
 };
 
-// Errors: "ftp://x: unknown output scheme (use a .mp4/.mkv path, rtp://HOST:PORT or v4l2:/dev/videoN)".
+// Errors: "ftp://x: unknown output scheme (use a .mp4/.mkv path, rtp://HOST:PORT or
+// v4l2:/dev/videoN)".
 Result<OutputSpec> parse_output_url(const std::string& url);
 
 enum class V4l2OutputFormat { kYuyv, kI420 };
@@ -30,8 +31,8 @@ struct SinkOptions {
   int width_px = 640;
   int height_px = 480;
   int fps = 30;
-  std::string sdp_path;      // kRtp: where the SDP goes (required for kRtp)
-  int bitrate_kbps = 2000;   // H.264 sinks
+  std::string sdp_path;     // kRtp: where the SDP goes (required for kRtp)
+  int bitrate_kbps = 2000;  // H.264 sinks
   V4l2OutputFormat v4l2_format = V4l2OutputFormat::kYuyv;
 };
 
@@ -49,6 +50,11 @@ class FrameSink {
   virtual Status close() = 0;
 
   virtual const std::string& describe() const = 0;
+
+  // Frames write() accepted without passing on: a v4l2 write that would
+  // block (no reader), or a frame whose pts rounds to the previous output
+  // slot of an encoder sink. Counted, never an error.
+  virtual std::uint64_t dropped_frames() const { return 0; }
 };
 
 // Opens the output. Writes the SDP (kRtp) before returning, so a receiver

@@ -13,9 +13,9 @@ namespace toonface::io {
 struct SourceInfo {
   int width_px = 0;
   int height_px = 0;
-  double fps = 0;             // nominal rate: the file's average rate or the camera's interval
-  double duration_s = 0;      // 0 when unknown (cameras)
-  std::string description;    // for logs: "video14.wmv (wmv2 640x480 15 fps)"
+  double fps = 0;           // nominal rate: the file's average rate or the camera's interval
+  double duration_s = 0;    // 0 when unknown (cameras)
+  std::string description;  // for logs: "video14.wmv (wmv2 640x480 15 fps)"
 };
 
 // A source delivers frames in order on the thread that calls read().

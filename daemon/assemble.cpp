@@ -1,0 +1,79 @@
+#include "daemon/assemble.hpp"
+
+#include <spdlog/spdlog.h>
+
+namespace toonface::daemon {
+
+SourceOpener make_source_opener(const InputConfig& input, bool realtime) {
+  return [input, realtime]() -> Result<std::unique_ptr<io::FrameSource>> {
+    constexpr std::string_view kV4l2 = "v4l2:";
+    if (input.source.starts_with(kV4l2)) {
+      io::V4l2SourceOptions options;
+      options.width_px = input.width_px;
+      options.height_px = input.height_px;
+      options.fps = input.fps;
+      options.timeout_ms = input.timeout_ms;
+      return io::open_v4l2_source(input.source.substr(kV4l2.size()), options);
+    }
+    return io::open_file_source(input.source, io::FileSourceOptions{.realtime = realtime});
+  };
+}
+
+avatar::MapperSettings mapper_settings(const AvatarConfig& avatar) {
+  avatar::MapperSettings settings;
+  settings.lost_ease_s = avatar.lost_ease_s;
+  settings.found_ease_s = avatar.found_ease_s;
+  settings.follow_s = avatar.follow_s;
+  return settings;
+}
+
+tracker::TrackerSettings tracker_settings(const TrackerConfig& tracker) {
+  tracker::TrackerSettings settings;
+  settings.shape_model_path = tracker.shape_model_path;
+  settings.pose_model_path = tracker.pose_model_path;
+  settings.detect_scale = tracker.detect_scale;
+  return settings;
+}
+
+Result<PipelineParts> assemble_pipeline(const Config& config, bool realtime_input) {
+  PipelineParts parts;
+  parts.reopen = make_source_opener(config.input, realtime_input);
+  auto source = parts.reopen();
+  if (!source.ok()) return source.error();
+  parts.source = std::move(source.value());
+  spdlog::info("input: {}", parts.source->info().description);
+
+  auto face_tracker = tracker::FaceTracker::create(tracker_settings(config.tracker));
+  if (!face_tracker.ok()) return face_tracker.error();
+  parts.tracker = std::move(face_tracker.value());
+
+  avatar::RenderSettings render;
+  render.width_px = config.output.width_px;
+  render.height_px = config.output.height_px;
+  render.background_rgba = config.avatar.background_rgba;
+  auto renderer = avatar::Renderer::create(render);
+  if (!renderer.ok()) return renderer.error();
+  parts.renderer = std::move(renderer.value());
+  spdlog::info("renderer: {} at {}x{}", parts.renderer->gl_renderer(), render.width_px,
+               render.height_px);
+
+  io::SinkOptions sink_options;
+  sink_options.width_px = config.output.width_px;
+  sink_options.height_px = config.output.height_px;
+  sink_options.fps = config.output.fps;
+  sink_options.sdp_path = config.output.sdp_path;
+  sink_options.bitrate_kbps = config.output.bitrate_kbps;
+  sink_options.v4l2_format = config.output.v4l2_format == "i420" ? io::V4l2OutputFormat::kI420
+                                                                 : io::V4l2OutputFormat::kYuyv;
+  for (const auto& target : config.output.targets) {
+    auto spec = io::parse_output_url(target);
+    if (!spec.ok()) return spec.error();
+    auto sink = io::open_sink(spec.value(), sink_options);
+    if (!sink.ok()) return sink.error();
+    spdlog::info("output: {}", sink.value()->describe());
+    parts.sinks.push_back(std::move(sink.value()));
+  }
+  return parts;
+}
+
+}  // namespace toonface::daemon

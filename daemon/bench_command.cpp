@@ -1,0 +1,165 @@
+// `toonface bench`: per-stage and end-to-end timings, on one core and on two.
+#include <sched.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <opencv2/imgproc.hpp>
+#include <spdlog/spdlog.h>
+
+#include "daemon/assemble.hpp"
+#include "daemon/commands.hpp"
+#include "daemon/logging.hpp"
+
+namespace toonface::daemon {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string cpu_model() {
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(cpuinfo, line)) {
+    if (line.starts_with("model name")) {
+      const auto colon = line.find(':');
+      if (colon != std::string::npos) return line.substr(colon + 2);
+    }
+  }
+  return "unknown CPU";
+}
+
+void print_stage(const char* name, const StageTimes& times) {
+  std::printf("  %-10s %9.2f %9.2f %7zu\n", name, times.median_ms(), times.p99_ms(),
+              times.count());
+}
+
+// Each configuration runs in its own process, pinned before exec, so every
+// thread (ours and llvmpipe's) starts with the affinity.
+int run_pinned_children(const BenchArgs& args) {
+  const long online = sysconf(_SC_NPROCESSORS_ONLN);
+  int status_all = kExitOk;
+  for (int cores : {1, 2}) {
+    if (cores > online) {
+      std::printf("(skipping %d cores: only %ld online)\n", cores, online);
+      continue;
+    }
+    std::fflush(stdout);
+    const pid_t child = fork();
+    if (child == 0) {
+      cpu_set_t set;
+      CPU_ZERO(&set);
+      for (int c = 0; c < cores; ++c) CPU_SET(c, &set);
+      sched_setaffinity(0, sizeof set, &set);
+      const std::string cores_text = std::to_string(cores);
+      const char* child_argv[] = {"toonface", "bench", args.input.c_str(), "--cores",
+                                  cores_text.c_str(), nullptr};
+      execv("/proc/self/exe", const_cast<char* const*>(child_argv));
+      _exit(127);
+    }
+    int status = 0;
+    waitpid(child, &status, 0);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) status_all = kExitFailure;
+  }
+  return status_all;
+}
+
+}  // namespace
+
+int run_bench(const BenchArgs& args) {
+  if (args.cores == 0) return run_pinned_children(args);
+  setup_logging("warn");
+
+  Config config = default_config();
+  config.input.source = args.input;
+  const fs::path dir = args.sink_dir.empty()
+                           ? fs::temp_directory_path() / ("toonface-bench-" + std::to_string(getpid()))
+                           : fs::path(args.sink_dir);
+  fs::create_directories(dir);
+  config.output.targets = {(dir / "bench.mp4").string()};
+  auto validated = validate_config(config, "bench");
+  if (!validated.ok()) {
+    std::fprintf(stderr, "toonface: %s\n", validated.error().message.c_str());
+    return kExitUsage;
+  }
+  config = validated.value().config;
+
+  // Stage by stage, sequentially, each frame through every stage.
+  auto parts = assemble_pipeline(config, false);
+  if (!parts.ok()) {
+    std::fprintf(stderr, "toonface: %s\n", parts.error().message.c_str());
+    return kExitFailure;
+  }
+  PipelineParts& p = parts.value();
+  const io::SourceInfo info = p.source->info();
+  io::FramePool pool(2, static_cast<std::size_t>(info.width_px) * info.height_px * 3);
+  StageTimes decode, detect, landmarks, estimate, render, encode;
+  avatar::Mapper mapper(mapper_settings(config.avatar));
+  cv::Mat gray;
+  std::uint64_t frames = 0;
+  for (;;) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto read = p.source->read(pool);
+    if (!read.ok() || !read.value()) break;
+    decode.add_ms(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    const io::Frame& frame = *read.value();
+    const cv::Mat bgr(frame.height_px, frame.width_px, CV_8UC3, frame.pixels.data(),
+                      static_cast<std::size_t>(frame.stride_bytes));
+    cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+    const auto state = p.tracker->track(gray, frame.capture_time_us, frame.sequence);
+    const tracker::TrackTiming timing = p.tracker->last_timing();
+    if (timing.detect_ms > 0) detect.add_ms(timing.detect_ms);
+    landmarks.add_ms(timing.landmarks_ms);
+    estimate.add_ms(timing.estimate_ms);
+    const auto params = mapper.update(performance_of(state), 1.0 / config.output.fps);
+    ImageView image;
+    {
+      ScopedTimer timer(&render);
+      image = p.renderer->render(params);
+    }
+    {
+      ScopedTimer timer(&encode);
+      (void)p.sinks.front()->write(image, static_cast<std::int64_t>(frames) * 1000000 / config.output.fps);
+    }
+    ++frames;
+  }
+  (void)p.sinks.front()->close();
+  const std::string gl = p.renderer->gl_renderer();
+  parts = Error{"consumed"};  // release the GL context and sinks before the next run
+
+  // End to end: the real threaded pipeline, replay as fast as possible.
+  auto e2e_parts = assemble_pipeline(config, false);
+  if (!e2e_parts.ok()) {
+    std::fprintf(stderr, "toonface: %s\n", e2e_parts.error().message.c_str());
+    return kExitFailure;
+  }
+  PipelineOptions options;
+  options.pacing = Pacing::kAsFastAsPossible;
+  options.output_fps = config.output.fps;
+  options.mapper = mapper_settings(config.avatar);
+  PipelineControl control;
+  const PipelineReport report = run_pipeline(std::move(e2e_parts.value()), options, control);
+  fs::remove_all(dir);
+
+  std::printf("toonface bench: %s (%s)\n", args.input.c_str(), info.description.c_str());
+  std::printf("machine: %s, pinned to %d core(s) of %ld; renderer %s\n", cpu_model().c_str(),
+              args.cores, sysconf(_SC_NPROCESSORS_ONLN), gl.c_str());
+  std::printf("  %-10s %9s %9s %7s\n", "stage", "median_ms", "p99_ms", "samples");
+  print_stage("decode", decode);
+  print_stage("detect", detect);
+  print_stage("landmarks", landmarks);
+  print_stage("estimate", estimate);
+  print_stage("render", render);
+  print_stage("encode", encode);
+  std::printf("  end-to-end: %llu source frames -> %llu output frames in %.2f s: %.1f output fps "
+              "(%.1f source fps)\n\n",
+              static_cast<unsigned long long>(report.frames_captured),
+              static_cast<unsigned long long>(report.frames_rendered), report.wall_s,
+              static_cast<double>(report.frames_rendered) / report.wall_s,
+              static_cast<double>(report.frames_captured) / report.wall_s);
+  return kExitOk;
+}
+
+}  // namespace toonface::daemon

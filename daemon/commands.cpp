@@ -1,0 +1,323 @@
+#include "daemon/commands.hpp"
+
+#include <atomic>
+#include <charconv>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <spdlog/spdlog.h>
+#include <systemd/sd-daemon.h>
+
+#include "avatar/params.hpp"
+#include "daemon/assemble.hpp"
+#include "daemon/face_json.hpp"
+#include "daemon/logging.hpp"
+#include "daemon/signals.hpp"
+#include "tracker/pose_training.hpp"
+
+namespace toonface::daemon {
+namespace {
+
+namespace fs = std::filesystem;
+
+void print_error(const std::string& message) {
+  std::fprintf(stderr, "toonface: %s\n", message.c_str());
+}
+
+void log_report(const PipelineReport& r) {
+  const double tracked_pct =
+      r.frames_analysed > 0 ? 100.0 * static_cast<double>(r.frames_tracked) / r.frames_analysed : 0;
+  spdlog::info(
+      "frames: captured {}, dropped {} (slot) + {} (no buffer), analysed {}, tracked {:.1f}%, "
+      "rendered {}, late ticks {}, output errors {}, input losses {}; {:.2f} s",
+      r.frames_captured, r.frames_dropped_slot, r.frames_dropped_no_buffer, r.frames_analysed,
+      tracked_pct, r.frames_rendered, r.late_ticks, r.sink_errors, r.source_losses, r.wall_s);
+}
+
+// A file that ends well before the duration its header announces was cut
+// short: FFmpeg often reads such a file to a "clean" end, so say it here.
+std::optional<Error> check_complete(const std::string& input, double announced_s,
+                                    double source_fps, const PipelineReport& report) {
+  if (announced_s <= 0 || report.frames_captured == 0) return std::nullopt;
+  const double slack_s = std::max(0.5, source_fps > 0 ? 3.0 / source_fps : 0.5);
+  if (report.last_capture_time_s + slack_s >= announced_s) return std::nullopt;
+  char text[160];
+  std::snprintf(text, sizeof text,
+                "stream ends at %.2f s of the %.2f s its header announces (truncated or corrupt)",
+                report.last_capture_time_s, announced_s);
+  return Error{input + ": " + text};
+}
+
+std::unique_ptr<tracker::FaceTracker> create_tracker_or_report(const Config& config) {
+  auto created = tracker::FaceTracker::create(tracker_settings(config.tracker));
+  if (!created.ok()) {
+    print_error(created.error().message);
+    return nullptr;
+  }
+  return std::move(created.value());
+}
+
+}  // namespace
+
+std::optional<SizePx> parse_size(const std::string& text) {
+  const auto x = text.find('x');
+  if (x == std::string::npos) return std::nullopt;
+  SizePx size;
+  const char* begin = text.data();
+  const char* end = text.data() + text.size();
+  auto w = std::from_chars(begin, begin + x, size.width_px);
+  auto h = std::from_chars(begin + x + 1, end, size.height_px);
+  if (w.ec != std::errc() || w.ptr != begin + x || h.ec != std::errc() || h.ptr != end)
+    return std::nullopt;
+  return size;
+}
+
+int run_replay(const ReplayArgs& args) {
+  Config config = default_config();
+  if (!args.config_path.empty()) {
+    auto loaded = load_config(args.config_path);
+    if (!loaded.ok()) {
+      print_error(loaded.error().message);
+      return kExitUsage;
+    }
+    config = loaded.value().config;
+  }
+  config.input.source = args.input;
+  config.input.realtime = args.realtime;
+  config.input.loop = false;
+  config.output.targets = args.outputs;
+  config.output.sdp_path = args.sdp_path;
+  config.output.fps = args.fps;
+  config.output.width_px = args.width_px;
+  config.output.height_px = args.height_px;
+  auto validated = validate_config(config, "replay");
+  if (!validated.ok()) {
+    print_error(validated.error().message);
+    return kExitUsage;
+  }
+  config = validated.value().config;
+  setup_logging(config.log.level);
+  for (const auto& note : validated.value().adjustments) spdlog::warn("adjusted {}", note);
+
+  PipelineControl control;
+  std::atomic<bool> interrupted{false};
+  SignalWatcher signals(
+      [&] {
+        interrupted = true;
+        control.stop = true;
+      },
+      {});
+
+  auto parts = assemble_pipeline(config, args.realtime);
+  if (!parts.ok()) {
+    print_error(parts.error().message);
+    return kExitFailure;
+  }
+  const io::SourceInfo info = parts.value().source->info();
+  PipelineOptions options;
+  options.pacing = args.realtime ? Pacing::kRealtime : Pacing::kAsFastAsPossible;
+  options.output_fps = config.output.fps;
+  options.keep_alive = false;
+  options.mapper = mapper_settings(config.avatar);
+  const PipelineReport report = run_pipeline(std::move(parts.value()), options, control);
+  log_report(report);
+  if (report.source_error) {
+    print_error(report.source_error->message);
+    return kExitFailure;
+  }
+  // Stopped by a signal, the output is finalized but short, by request.
+  if (interrupted.load()) return report.sink_errors == 0 ? kExitOk : kExitFailure;
+  if (auto incomplete = check_complete(args.input, info.duration_s, info.fps, report)) {
+    print_error(incomplete->message);
+    return kExitFailure;
+  }
+  return report.sink_errors == 0 ? kExitOk : kExitFailure;
+}
+
+int run_daemon(const RunArgs& args) {
+  auto loaded = load_config(args.config_path);
+  if (!loaded.ok()) {
+    print_error(loaded.error().message);
+    return kExitUsage;
+  }
+  Config config = loaded.value().config;
+  setup_logging(config.log.level);
+  for (const auto& note : loaded.value().adjustments) spdlog::warn("adjusted {}", note);
+
+  PipelineControl control;
+  std::atomic<bool> quit{false};
+  std::mutex reload_mutex;
+  std::optional<Config> rebuild_with;  // a reloaded config that needs new parts
+
+  auto reload = [&] {
+    sd_notify(0, "RELOADING=1");
+    auto again = load_config(args.config_path);
+    if (!again.ok()) {
+      spdlog::error("reload refused, keeping the running config: {}", again.error().message);
+      sd_notify(0, "READY=1");
+      return;
+    }
+    const Config& next = again.value().config;
+    for (const auto& note : again.value().adjustments) spdlog::warn("adjusted {}", note);
+    set_log_level(next.log.level);
+    std::lock_guard lock(reload_mutex);
+    const Config& running = rebuild_with ? *rebuild_with : config;
+    const bool same_parts =
+        next.input.source == running.input.source && next.input.width_px == running.input.width_px &&
+        next.input.height_px == running.input.height_px && next.input.fps == running.input.fps &&
+        next.output.targets == running.output.targets &&
+        next.output.width_px == running.output.width_px &&
+        next.output.height_px == running.output.height_px && next.output.fps == running.output.fps &&
+        next.output.sdp_path == running.output.sdp_path &&
+        next.output.bitrate_kbps == running.output.bitrate_kbps &&
+        next.output.v4l2_format == running.output.v4l2_format &&
+        next.tracker.shape_model_path == running.tracker.shape_model_path &&
+        next.tracker.pose_model_path == running.tracker.pose_model_path &&
+        next.tracker.detect_scale == running.tracker.detect_scale &&
+        next.avatar.background_rgba == running.avatar.background_rgba;
+    if (same_parts) {
+      std::lock_guard control_lock(control.mutex);
+      control.pending_mapper = mapper_settings(next.avatar);
+      spdlog::info("reloaded {}: applied live", args.config_path);
+      sd_notify(0, "READY=1");
+    } else {
+      rebuild_with = next;
+      spdlog::info("reloaded {}: restarting the pipeline with the new input/outputs",
+                   args.config_path);
+      control.stop = true;
+    }
+  };
+  SignalWatcher signals(
+      [&] {
+        quit = true;
+        control.stop = true;
+      },
+      reload);
+
+  for (;;) {
+    auto parts = assemble_pipeline(config, config.input.realtime);
+    if (!parts.ok()) {
+      print_error(parts.error().message);
+      return kExitFailure;
+    }
+    PipelineOptions options;
+    options.pacing = Pacing::kRealtime;
+    options.output_fps = config.output.fps;
+    options.keep_alive = true;
+    options.reopen_interval_ms = config.input.reopen_interval_ms;
+    options.mapper = mapper_settings(config.avatar);
+    sd_notify(0, "READY=1");
+    spdlog::info("running");
+    const PipelineReport report = run_pipeline(std::move(parts.value()), options, control);
+    log_report(report);
+    if (quit.load()) break;
+    std::lock_guard lock(reload_mutex);
+    if (!rebuild_with) break;  // the source ended for good
+    config = *rebuild_with;
+    rebuild_with.reset();
+    control.stop = false;
+  }
+  sd_notify(0, "STOPPING=1");
+  spdlog::info("stopped");
+  return kExitOk;
+}
+
+int run_track_image(const TrackImageArgs& args) {
+  auto face_tracker = create_tracker_or_report(default_config());
+  if (!face_tracker) return kExitFailure;
+  int status = kExitOk;
+  for (const auto& path : args.images) {
+    const cv::Mat gray = cv::imread(path, cv::IMREAD_GRAYSCALE);
+    if (gray.empty()) {
+      print_error(path + ": cannot read the image");
+      status = kExitFailure;
+      continue;
+    }
+    nlohmann::json faces = nlohmann::json::array();
+    for (const auto& face : face_tracker->find_faces(gray, args.assume_face))
+      faces.push_back(face_json(face));
+    std::cout << nlohmann::json{{"file", path}, {"faces", std::move(faces)}}.dump() << '\n';
+  }
+  return status;
+}
+
+int run_track_video(const TrackVideoArgs& args) {
+  auto source = io::open_file_source(args.input, io::FileSourceOptions{});
+  if (!source.ok()) {
+    print_error(source.error().message);
+    return kExitFailure;
+  }
+  auto face_tracker = create_tracker_or_report(default_config());
+  if (!face_tracker) return kExitFailure;
+  const io::SourceInfo& info = source.value()->info();
+  io::FramePool pool(2, static_cast<std::size_t>(info.width_px) * info.height_px * 3);
+  cv::Mat gray;
+  for (;;) {
+    auto read = source.value()->read(pool);
+    if (!read.ok()) {
+      print_error(read.error().message);
+      return kExitFailure;
+    }
+    if (!read.value()) break;
+    const io::Frame& frame = *read.value();
+    const cv::Mat bgr(frame.height_px, frame.width_px, CV_8UC3, frame.pixels.data(),
+                      static_cast<std::size_t>(frame.stride_bytes));
+    cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+    const auto state = face_tracker->track(gray, frame.capture_time_us, frame.sequence);
+    std::cout << frame_json(state).dump() << '\n';
+  }
+  return kExitOk;
+}
+
+int run_render(const RenderArgs& args) {
+  avatar::RigParams params;
+  for (const auto& assignment : args.params) {
+    const auto eq = assignment.find('=');
+    double value = 0;
+    const char* begin = assignment.data() + (eq == std::string::npos ? 0 : eq + 1);
+    const char* end = assignment.data() + assignment.size();
+    auto parsed = std::from_chars(begin, end, value);
+    if (eq == std::string::npos || parsed.ec != std::errc() || parsed.ptr != end) {
+      print_error("--param " + assignment + ": expected NAME=NUMBER");
+      return kExitUsage;
+    }
+    auto applied = avatar::apply_param(params, assignment.substr(0, eq), value);
+    if (!applied.ok()) {
+      print_error("--param " + assignment + ": " + applied.error().message);
+      return kExitUsage;
+    }
+    params = applied.value();
+  }
+  avatar::RenderSettings settings;
+  settings.width_px = args.width_px;
+  settings.height_px = args.height_px;
+  auto renderer = avatar::Renderer::create(settings);
+  if (!renderer.ok()) {
+    print_error(renderer.error().message);
+    return kExitFailure;
+  }
+  const ImageView image = renderer.value()->render(params);
+  const cv::Mat rgba(image.height_px, image.width_px, CV_8UC4, const_cast<std::uint8_t*>(image.data),
+                     static_cast<std::size_t>(image.stride_bytes));
+  cv::Mat bgra;
+  cv::cvtColor(rgba, bgra, cv::COLOR_RGBA2BGRA);
+  if (!cv::imwrite(args.out_path, bgra)) {
+    print_error(args.out_path + ": cannot write the image");
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+int run_train_pose(const TrainPoseArgs& args) {
+  const auto trained = tracker::train_pose_model(args.data_dir, args.out_path);
+  if (!trained.ok()) {
+    print_error(trained.error().message);
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+}  // namespace toonface::daemon

@@ -1,0 +1,72 @@
+// The subcommands of `toonface`. Each returns the process exit code:
+// 0 success, 1 a runtime failure (bad input, device, model), 2 a usage or
+// config error. Each prints its failure as one line on stderr.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace toonface::daemon {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitUsage = 2;
+
+struct RunArgs {
+  std::string config_path;
+};
+int run_daemon(const RunArgs& args);
+
+struct ReplayArgs {
+  std::string input;
+  std::vector<std::string> outputs;
+  std::string sdp_path;
+  bool realtime = false;
+  int fps = 30;
+  int width_px = 640;
+  int height_px = 480;
+  std::string config_path;  // optional: tracker/avatar settings from a file
+};
+int run_replay(const ReplayArgs& args);
+
+struct TrackImageArgs {
+  std::vector<std::string> images;
+  bool assume_face = false;
+};
+int run_track_image(const TrackImageArgs& args);
+
+struct TrackVideoArgs {
+  std::string input;
+};
+int run_track_video(const TrackVideoArgs& args);
+
+struct RenderArgs {
+  std::vector<std::string> params;  // NAME=VALUE
+  std::string out_path;
+  int width_px = 640;
+  int height_px = 480;
+};
+int run_render(const RenderArgs& args);
+
+struct BenchArgs {
+  std::string input;
+  int cores = 0;  // 0: measure on one core and on two, each in a child process
+  std::string sink_dir;  // where the encode stage writes (a temp dir when empty)
+};
+int run_bench(const BenchArgs& args);
+
+struct TrainPoseArgs {
+  std::string data_dir;
+  std::string out_path;
+};
+int run_train_pose(const TrainPoseArgs& args);
+
+struct SizePx {
+  int width_px = 0;
+  int height_px = 0;
+};
+// "640x480" -> {640, 480}; nullopt when malformed.
+std::optional<SizePx> parse_size(const std::string& text);
+
+}  // namespace toonface::daemon

@@ -1,0 +1,280 @@
+#include "daemon/config.hpp"
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+namespace toonface::daemon {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Reads typed values out of one TOML table, remembering the first problem so
+// each key is one line at the call site.
+class TableReader {
+ public:
+  TableReader(const toml::table* table, std::string section, const std::string& origin)
+      : table_(table), section_(std::move(section)), origin_(origin) {}
+
+  // The value at `key`, or `fallback` when the key is absent or has the wrong
+  // type (the first such problem is remembered for error()).
+  template <typename T>
+  T get(const char* key, T fallback) {
+    seen_.insert(key);
+    if (table_ == nullptr || failed()) return fallback;
+    const toml::node* node = table_->get(key);
+    if (node == nullptr) return fallback;
+    if constexpr (std::is_same_v<T, bool>) {
+      if (auto v = node->value_exact<bool>()) return *v;
+      fail(key, "expected true or false");
+    } else if constexpr (std::is_integral_v<T>) {
+      if (auto v = node->value_exact<std::int64_t>()) return static_cast<T>(*v);
+      fail(key, "expected an integer");
+    } else if constexpr (std::is_floating_point_v<T>) {
+      if (auto v = node->value<double>()) return *v;
+      fail(key, "expected a number");
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      if (auto v = node->value_exact<std::string>()) return *v;
+      fail(key, "expected a string");
+    } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+      const toml::array* array = node->as_array();
+      std::vector<std::string> values;
+      for (std::size_t i = 0; array != nullptr && i < array->size(); ++i) {
+        auto v = (*array)[i].value_exact<std::string>();
+        if (!v) break;
+        values.push_back(*v);
+      }
+      if (array != nullptr && values.size() == array->size()) return values;
+      fail(key, "expected an array of strings");
+    } else if constexpr (std::is_same_v<T, std::array<int, 4>>) {
+      const toml::array* array = node->as_array();
+      T values{};
+      std::size_t n = 0;
+      for (; array != nullptr && array->size() == 4 && n < 4; ++n) {
+        auto v = (*array)[n].value_exact<std::int64_t>();
+        if (!v) break;
+        values[n] = static_cast<int>(*v);
+      }
+      if (n == 4) return values;
+      fail(key, "expected four integers [r, g, b, a]");
+    }
+    return fallback;
+  }
+
+  // Unknown keys are errors: a typo must not silently fall back to a default.
+  void reject_unknown() {
+    if (table_ == nullptr || failed()) return;
+    for (const auto& [key, node] : *table_) {
+      if (!seen_.contains(std::string(key.str())))
+        return fail(std::string(key.str()).c_str(), "unknown key");
+    }
+  }
+
+  bool failed() const { return !error_.empty(); }
+  const std::string& error() const { return error_; }
+
+ private:
+  void fail(const char* key, const std::string& problem) {
+    if (!error_.empty()) return;
+    error_ = origin_ + ": " + section_ + "." + key + ": " + problem;
+  }
+
+  const toml::table* table_;
+  std::string section_;
+  const std::string& origin_;
+  std::set<std::string> seen_;
+  std::string error_;
+};
+
+std::string resolve(const std::string& path, const std::string& base_dir) {
+  if (path.empty() || base_dir.empty()) return path;
+  fs::path p(path);
+  if (p.is_absolute() || path.starts_with("v4l2:") || path.starts_with("rtp://")) return path;
+  return (fs::path(base_dir) / p).lexically_normal().string();
+}
+
+std::string key_error(const std::string& origin, const std::string& key,
+                      const std::string& problem) {
+  return origin + ": " + key + ": " + problem;
+}
+
+}  // namespace
+
+std::string default_models_dir() {
+  if (const char* env = std::getenv("TOONFACE_MODELS"); env != nullptr && *env != '\0')
+    return env;
+  // A build tree uses its own checkout's models; an installed copy whose
+  // checkout is gone uses the installed ones.
+  const fs::path source_models = fs::path(TOONFACE_SOURCE_DIR) / "models";
+  if (fs::exists(source_models)) return source_models.string();
+  return TOONFACE_INSTALLED_MODELS_DIR;
+}
+
+Config default_config() {
+  Config config;
+  config.tracker.shape_model_path = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
+  config.tracker.pose_model_path = (fs::path(default_models_dir()) / "pose_geometric.json").string();
+  return config;
+}
+
+Result<LoadedConfig> validate_config(Config config, const std::string& origin) {
+  LoadedConfig loaded;
+  // Encoders and browsers want even sizes: round down and say so.
+  auto even = [&](const char* key, int value) {
+    if (value % 2 == 0) return value;
+    loaded.adjustments.push_back(std::string(key) + ": " + std::to_string(value) + " -> " +
+                                 std::to_string(value - 1) + " (video sizes must be even)");
+    return value - 1;
+  };
+
+  InputConfig& in = config.input;
+  if (in.source.empty()) return Error{key_error(origin, "input.source", "must not be empty")};
+  if (in.width_px < 16 || in.width_px > 4096 || in.height_px < 16 || in.height_px > 4096)
+    return Error{key_error(origin, "input.width/height", "must be 16..4096")};
+  if (!(in.fps > 0 && in.fps <= 240)) return Error{key_error(origin, "input.fps", "must be in (0, 240]")};
+  if (in.timeout_ms < 100 || in.timeout_ms > 60000)
+    return Error{key_error(origin, "input.timeout_ms", "must be 100..60000")};
+  if (in.reopen_interval_ms < 10 || in.reopen_interval_ms > 60000)
+    return Error{key_error(origin, "input.reopen_interval_ms", "must be 10..60000")};
+
+  OutputConfig& out = config.output;
+  if (out.width_px < 16 || out.width_px > 1920)
+    return Error{key_error(origin, "output.width", "must be 16..1920")};
+  if (out.height_px < 16 || out.height_px > 1080)
+    return Error{key_error(origin, "output.height", "must be 16..1080")};
+  out.width_px = even("output.width", out.width_px);
+  out.height_px = even("output.height", out.height_px);
+  if (out.fps < 1 || out.fps > 120) return Error{key_error(origin, "output.fps", "must be 1..120")};
+  if (out.targets.empty())
+    return Error{key_error(origin, "output.targets", "needs at least one output URL")};
+  for (const auto& target : out.targets) {
+    if (target.starts_with("rtp://") && out.sdp_path.empty())
+      return Error{key_error(origin, "output.sdp", "required for the rtp:// target " + target)};
+  }
+  if (out.bitrate_kbps < 100 || out.bitrate_kbps > 50000)
+    return Error{key_error(origin, "output.bitrate_kbps", "must be 100..50000")};
+  if (out.v4l2_format != "yuyv" && out.v4l2_format != "i420")
+    return Error{key_error(origin, "output.v4l2_format", "must be \"yuyv\" or \"i420\"")};
+
+  TrackerConfig& tr = config.tracker;
+  if (!(tr.detect_scale > 0.05 && tr.detect_scale <= 1.0))
+    return Error{key_error(origin, "tracker.detect_scale", "must be in (0.05, 1]")};
+  for (const auto& [key, path] :
+       {std::pair{"tracker.shape_model", tr.shape_model_path}, {"tracker.pose_model", tr.pose_model_path}}) {
+    if (path.empty()) return Error{key_error(origin, key, "must not be empty")};
+    if (!fs::exists(path)) return Error{key_error(origin, key, path + ": no such file")};
+  }
+
+  AvatarConfig& av = config.avatar;
+  for (int c : av.background_rgba) {
+    if (c < 0 || c > 255)
+      return Error{key_error(origin, "avatar.background", "components must be 0..255")};
+  }
+  for (const auto& [key, value] : {std::pair{"avatar.lost_ease_s", av.lost_ease_s},
+                                   {"avatar.found_ease_s", av.found_ease_s},
+                                   {"avatar.follow_s", av.follow_s}}) {
+    if (!(value >= 0 && value <= 10)) return Error{key_error(origin, key, "must be 0..10 seconds")};
+  }
+
+  static const std::set<std::string> levels = {"trace", "debug", "info", "warn", "error"};
+  if (!levels.contains(config.log.level))
+    return Error{key_error(origin, "log.level", "must be one of trace, debug, info, warn, error")};
+
+  loaded.config = std::move(config);
+  return loaded;
+}
+
+Result<LoadedConfig> parse_config(const std::string& toml_text, const std::string& origin,
+                                  const std::string& base_dir) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, origin);
+  } catch (const toml::parse_error& e) {
+    const auto& where = e.source().begin;
+    std::ostringstream message;
+    message << origin << ":" << where.line << ":" << where.column << ": " << e.description();
+    return Error{message.str()};
+  }
+
+  Config config = default_config();
+  static const std::set<std::string> sections = {"input", "output", "tracker", "avatar", "log"};
+  for (const auto& [key, node] : root) {
+    const std::string name(key.str());
+    if (!sections.contains(name)) return Error{origin + ": " + name + ": unknown section"};
+    if (!node.is_table()) return Error{origin + ": " + name + ": expected a table [" + name + "]"};
+  }
+
+  auto section = [&](const char* name) { return root[name].as_table(); };
+  {
+    TableReader r(section("input"), "input", origin);
+    config.input.source = r.get("source", config.input.source);
+    config.input.width_px = r.get("width", config.input.width_px);
+    config.input.height_px = r.get("height", config.input.height_px);
+    config.input.fps = r.get("fps", config.input.fps);
+    config.input.loop = r.get("loop", config.input.loop);
+    config.input.realtime = r.get("realtime", config.input.realtime);
+    config.input.timeout_ms = r.get("timeout_ms", config.input.timeout_ms);
+    config.input.reopen_interval_ms = r.get("reopen_interval_ms", config.input.reopen_interval_ms);
+    r.reject_unknown();
+    if (r.failed()) return Error{r.error()};
+  }
+  {
+    TableReader r(section("output"), "output", origin);
+    config.output.width_px = r.get("width", config.output.width_px);
+    config.output.height_px = r.get("height", config.output.height_px);
+    config.output.fps = r.get("fps", config.output.fps);
+    config.output.targets = r.get("targets", config.output.targets);
+    config.output.sdp_path = r.get("sdp", config.output.sdp_path);
+    config.output.bitrate_kbps = r.get("bitrate_kbps", config.output.bitrate_kbps);
+    config.output.v4l2_format = r.get("v4l2_format", config.output.v4l2_format);
+    r.reject_unknown();
+    if (r.failed()) return Error{r.error()};
+  }
+  {
+    TableReader r(section("tracker"), "tracker", origin);
+    config.tracker.shape_model_path = r.get("shape_model", config.tracker.shape_model_path);
+    config.tracker.pose_model_path = r.get("pose_model", config.tracker.pose_model_path);
+    config.tracker.detect_scale = r.get("detect_scale", config.tracker.detect_scale);
+    r.reject_unknown();
+    if (r.failed()) return Error{r.error()};
+  }
+  {
+    TableReader r(section("avatar"), "avatar", origin);
+    config.avatar.background_rgba = r.get("background", config.avatar.background_rgba);
+    config.avatar.lost_ease_s = r.get("lost_ease_s", config.avatar.lost_ease_s);
+    config.avatar.found_ease_s = r.get("found_ease_s", config.avatar.found_ease_s);
+    config.avatar.follow_s = r.get("follow_s", config.avatar.follow_s);
+    r.reject_unknown();
+    if (r.failed()) return Error{r.error()};
+  }
+  {
+    TableReader r(section("log"), "log", origin);
+    config.log.level = r.get("level", config.log.level);
+    r.reject_unknown();
+    if (r.failed()) return Error{r.error()};
+  }
+
+  config.input.source = resolve(config.input.source, base_dir);
+  for (auto& target : config.output.targets) target = resolve(target, base_dir);
+  config.output.sdp_path = resolve(config.output.sdp_path, base_dir);
+  config.tracker.shape_model_path = resolve(config.tracker.shape_model_path, base_dir);
+  config.tracker.pose_model_path = resolve(config.tracker.pose_model_path, base_dir);
+  return validate_config(std::move(config), origin);
+}
+
+Result<LoadedConfig> load_config(const std::string& path) {
+  std::ifstream file(path);
+  if (!file) return Error{path + ": cannot read the config file: " + std::strerror(errno)};
+  std::stringstream text;
+  text << file.rdbuf();
+  const auto base = fs::absolute(path).parent_path().string();
+  return parse_config(text.str(), path, base);
+}
+
+}  // namespace toonface::daemon

@@ -1,0 +1,88 @@
+// The one configuration struct, parsed and validated at the edge.
+//
+// load_config() returns either a Config that every stage may trust, with the
+// list of values it had to adjust, or one Error naming the file and the key.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "common/result.hpp"
+
+namespace toonface::daemon {
+
+struct InputConfig {
+  // "v4l2:/dev/videoN" for a camera, anything else is a video file path.
+  std::string source = "v4l2:/dev/video0";
+  int width_px = 640;
+  int height_px = 480;
+  double fps = 30;
+  // Files only: start again at the end instead of stopping (a looping demo).
+  bool loop = false;
+  // Files only: deliver at the file's own rate, as a camera would.
+  bool realtime = true;
+  // Camera: how long read() waits for a frame before the camera counts as lost.
+  int timeout_ms = 2000;
+  // Camera: how long to wait between attempts to reopen a lost camera.
+  int reopen_interval_ms = 1000;
+};
+
+struct OutputConfig {
+  int width_px = 640;
+  int height_px = 480;
+  int fps = 30;
+  std::vector<std::string> targets;  // output URLs (see io::parse_output_url)
+  std::string sdp_path;              // required when a target is rtp://
+  int bitrate_kbps = 2000;
+  std::string v4l2_format = "yuyv";  // "yuyv" or "i420"
+};
+
+struct TrackerConfig {
+  std::string shape_model_path;  // dlib 68-point model
+  std::string pose_model_path;   // models/pose_geometric.json
+  double detect_scale = 0.5;
+};
+
+struct AvatarConfig {
+  std::array<int, 4> background_rgba = {48, 160, 96, 255};
+  double lost_ease_s = 0.6;   // tracking lost -> neutral over this time
+  double found_ease_s = 0.3;  // face found -> back to the tracked pose
+  double follow_s = 0.05;     // time constant the avatar follows the face with
+};
+
+struct LogConfig {
+  std::string level = "info";  // trace, debug, info, warn, error
+};
+
+struct Config {
+  InputConfig input;
+  OutputConfig output;
+  TrackerConfig tracker;
+  AvatarConfig avatar;
+  LogConfig log;
+};
+
+struct LoadedConfig {
+  Config config;
+  std::vector<std::string> adjustments;  // "output.width: 641 -> 640 (must be even)"
+};
+
+// Defaults for everything, with model paths found by default_models_dir().
+Config default_config();
+
+// Parses TOML text. `origin` names the file in messages; relative paths in
+// the file are resolved against `base_dir`.
+Result<LoadedConfig> parse_config(const std::string& toml_text, const std::string& origin,
+                                  const std::string& base_dir);
+Result<LoadedConfig> load_config(const std::string& path);
+
+// Checks and adjusts a Config built in code (the replay command). Errors
+// name the key as the TOML file would.
+Result<LoadedConfig> validate_config(Config config, const std::string& origin);
+
+// $TOONFACE_MODELS, else the source tree's models/ (a build tree), else the
+// installed share/toonface/models.
+std::string default_models_dir();
+
+}  // namespace toonface::daemon

@@ -1,0 +1,44 @@
+#include "daemon/face_json.hpp"
+
+#include <cmath>
+
+namespace toonface::daemon {
+namespace {
+
+// Two decimals in pixels and degrees are far below the tracker's noise and
+// keep lines short.
+double round2(double v) { return std::round(v * 100.0) / 100.0; }
+double round3(double v) { return std::round(v * 1000.0) / 1000.0; }
+
+}  // namespace
+
+nlohmann::json face_json(const tracker::Face& face) {
+  nlohmann::json landmarks = nlohmann::json::array();
+  for (const auto& p : face.landmarks.points_px) landmarks.push_back({round2(p.x), round2(p.y)});
+  const auto& e = face.expression;
+  return {
+      {"box_px", {face.box_px.x, face.box_px.y, face.box_px.width, face.box_px.height}},
+      {"landmarks_px", std::move(landmarks)},
+      {"pose_deg",
+       {{"yaw", round2(face.pose.yaw_deg)},
+        {"pitch", round2(face.pose.pitch_deg)},
+        {"roll", round2(face.pose.roll_deg)}}},
+      {"expression",
+       {{"smile", round2(e.smile)},
+        {"eye_open_left", round3(e.eye_open_left)},
+        {"eye_open_right", round3(e.eye_open_right)},
+        {"mouth_open", round3(e.mouth_open)}}},
+  };
+}
+
+nlohmann::json frame_json(const tracker::FaceState& state) {
+  nlohmann::json line = {
+      {"frame", state.frame_sequence},
+      {"t_ms", round2(static_cast<double>(state.capture_time_us) / 1000.0)},
+      {"tracked", state.tracked},
+  };
+  if (state.tracked) line.update(face_json(state.face));
+  return line;
+}
+
+}  // namespace toonface::daemon

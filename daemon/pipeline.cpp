@@ -1,0 +1,275 @@
+#include "daemon/pipeline.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include <opencv2/imgproc.hpp>
+#include <spdlog/spdlog.h>
+
+#include "daemon/latest_slot.hpp"
+
+namespace toonface::daemon {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// What the capture thread tells the render loop about the stream's end.
+struct StreamEnd {
+  std::atomic<bool> ended{false};
+  std::atomic<std::int64_t> end_time_us{0};  // last frame time + one frame interval
+};
+
+struct CaptureResult {
+  std::uint64_t captured = 0;
+  std::uint64_t no_buffer = 0;
+  std::uint64_t losses = 0;
+  double last_capture_time_s = 0;
+  StageTimes decode;
+  std::optional<Error> error;
+};
+
+// Frames are BGR24 at the source size; a few in flight (slot, tracker, one
+// being filled) plus slack.
+constexpr int kPoolFrames = 6;
+
+void capture_loop(std::unique_ptr<io::FrameSource> source, const SourceOpener& reopen,
+                  const PipelineOptions& options, PipelineControl& control,
+                  LatestSlot<io::Frame>& frames, StreamEnd& end, CaptureResult& result) {
+  auto make_pool = [](const io::SourceInfo& info) {
+    return std::make_unique<io::FramePool>(
+        kPoolFrames, static_cast<std::size_t>(info.width_px) * info.height_px * 3);
+  };
+  std::unique_ptr<io::FramePool> pool = make_pool(source->info());
+  // Frame times keep rising across reopens, so the tracker and render loop
+  // see one continuous clock.
+  std::int64_t time_offset_us = 0;
+  std::int64_t last_time_us = 0;
+  std::uint64_t sequence = 0;
+  double frame_interval_s = source->info().fps > 0 ? 1.0 / source->info().fps : 1.0 / 30;
+  std::uint64_t no_buffer_before = 0;
+
+  while (!control.stop.load()) {
+    Result<std::optional<io::Frame>> read = [&] {
+      ScopedTimer timer(&result.decode);
+      return source->read(*pool);
+    }();
+    if (read.ok() && read.value().has_value()) {
+      io::Frame frame = std::move(*read.value());
+      frame.capture_time_us += time_offset_us;
+      frame.sequence = sequence++;
+      last_time_us = frame.capture_time_us;
+      ++result.captured;
+      frames.publish(std::move(frame));
+      continue;
+    }
+    result.no_buffer += source->dropped_no_buffer() - no_buffer_before;
+    const bool clean_end = read.ok();
+    if (!clean_end) {
+      if (!options.keep_alive) {
+        result.error = read.error();
+        break;
+      }
+      ++result.losses;
+      spdlog::error("input lost: {}; showing the idle avatar and retrying every {} ms",
+                    read.error().message, options.reopen_interval_ms);
+    } else if (!options.keep_alive) {
+      break;
+    }
+    // Keep-alive: reopen until it works or we are stopped. One log line per
+    // loss, not per attempt.
+    source.reset();
+    while (!control.stop.load() && !source) {
+      if (!reopen) break;
+      if (clean_end) {
+        // A looping file: start again without waiting.
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(options.reopen_interval_ms));
+      }
+      auto reopened = reopen();
+      if (reopened.ok()) {
+        source = std::move(reopened.value());
+        if (!clean_end) spdlog::info("input back: {}", source->info().description);
+      } else if (clean_end) {
+        spdlog::error("input cannot be reopened: {}", reopened.error().message);
+        break;
+      }
+    }
+    if (!source) break;
+    pool = make_pool(source->info());
+    no_buffer_before = 0;
+    time_offset_us = last_time_us + static_cast<std::int64_t>(frame_interval_s * 1e6);
+    frame_interval_s = source->info().fps > 0 ? 1.0 / source->info().fps : frame_interval_s;
+  }
+  if (source) result.no_buffer += source->dropped_no_buffer() - no_buffer_before;
+  result.last_capture_time_s = static_cast<double>(last_time_us) / 1e6;
+  end.end_time_us = last_time_us + static_cast<std::int64_t>(std::llround(frame_interval_s * 1e6));
+  end.ended = true;
+  frames.close();
+}
+
+struct TrackResult {
+  std::uint64_t analysed = 0;
+  std::uint64_t tracked = 0;
+  StageTimes track;
+};
+
+void track_loop(tracker::FaceTracker& face_tracker, LatestSlot<io::Frame>& frames,
+                LatestSlot<tracker::FaceState>& states, TrackResult& result) {
+  cv::Mat gray;
+  while (auto frame = frames.take()) {
+    tracker::FaceState state;
+    {
+      ScopedTimer timer(&result.track);
+      const cv::Mat bgr(frame->height_px, frame->width_px, CV_8UC3, frame->pixels.data(),
+                        static_cast<std::size_t>(frame->stride_bytes));
+      cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+      state = face_tracker.track(gray, frame->capture_time_us, frame->sequence);
+    }
+    ++result.analysed;
+    if (state.tracked) ++result.tracked;
+    // The frame's buffer goes back to the pool here, before we publish.
+    frame.reset();
+    states.publish(state);
+  }
+  states.close();
+}
+
+}  // namespace
+
+avatar::Performance performance_of(const tracker::FaceState& state) {
+  avatar::Performance p;
+  p.tracked = state.tracked;
+  if (!state.tracked) return p;
+  p.yaw_deg = state.face.pose.yaw_deg;
+  p.pitch_deg = state.face.pose.pitch_deg;
+  p.roll_deg = state.face.pose.roll_deg;
+  p.smile = state.face.expression.smile;
+  p.eye_open_left = state.face.expression.eye_open_left;
+  p.eye_open_right = state.face.expression.eye_open_right;
+  p.mouth_open = state.face.expression.mouth_open;
+  return p;
+}
+
+PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
+                            PipelineControl& control, const TickObserver& observer) {
+  TOONFACE_CHECK(parts.source && parts.tracker && parts.renderer,
+                 "run_pipeline needs a source, a tracker and a renderer");
+  TOONFACE_CHECK(options.output_fps > 0, "output_fps must be positive");
+  const Handoff handoff =
+      options.pacing == Pacing::kRealtime ? Handoff::kOverwrite : Handoff::kLossless;
+  LatestSlot<io::Frame> frames(handoff);
+  LatestSlot<tracker::FaceState> states(handoff);
+  StreamEnd end;
+  CaptureResult capture;
+  TrackResult track;
+  PipelineReport report;
+  const auto start = Clock::now();
+
+  std::jthread capture_thread([&] {
+    capture_loop(std::move(parts.source), parts.reopen, options, control, frames, end, capture);
+  });
+  std::jthread track_thread([&] { track_loop(*parts.tracker, frames, states, track); });
+
+  avatar::Mapper mapper(options.mapper);
+  const double period_s = 1.0 / options.output_fps;
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(period_s));
+  std::vector<bool> sink_failing(parts.sinks.size(), false);
+
+  tracker::FaceState current;  // not tracked until the first state arrives
+  std::optional<tracker::FaceState> pending;
+  bool states_done = false;
+  auto next_state_blocking = [&] {
+    if (states_done) return;
+    pending = states.take();
+    if (!pending) states_done = true;
+  };
+  if (options.pacing == Pacing::kAsFastAsPossible) next_state_blocking();
+
+  auto tick_deadline = Clock::now();
+  for (std::uint64_t tick = 0;; ++tick) {
+    const auto tick_time_us = static_cast<std::int64_t>(
+        std::llround(static_cast<double>(tick) * 1e6 / options.output_fps));
+    if (options.pacing == Pacing::kAsFastAsPossible) {
+      while (pending && pending->capture_time_us <= tick_time_us) {
+        current = *pending;
+        next_state_blocking();
+      }
+      if (states_done && tick_time_us >= end.end_time_us.load()) break;
+      if (control.stop.load()) break;
+    } else {
+      std::this_thread::sleep_until(tick_deadline);
+      if (control.stop.load()) break;
+      while (auto state = states.try_take()) current = *state;
+      if (states.closed_and_empty() && end.ended.load() && !options.keep_alive) {
+        const auto elapsed_us = std::chrono::duration_cast<std::chrono::microseconds>(
+                                    Clock::now() - start).count();
+        if (elapsed_us >= end.end_time_us.load()) break;
+      }
+      tick_deadline += period;
+      const auto now = Clock::now();
+      if (now > tick_deadline) {
+        // Fell more than a tick behind: drop the backlog rather than burst.
+        ++report.late_ticks;
+        tick_deadline = now;
+      }
+    }
+
+    {
+      std::lock_guard lock(control.mutex);
+      if (control.pending_mapper) {
+        mapper.set_settings(*control.pending_mapper);
+        control.pending_mapper.reset();
+      }
+    }
+    const avatar::RigParams params = mapper.update(performance_of(current), period_s);
+    ImageView image;
+    {
+      ScopedTimer timer(&report.render);
+      image = parts.renderer->render(params);
+    }
+    {
+      ScopedTimer timer(&report.encode);
+      for (std::size_t i = 0; i < parts.sinks.size(); ++i) {
+        const Status written = parts.sinks[i]->write(image, tick_time_us);
+        if (!written.ok()) {
+          ++report.sink_errors;
+          if (!sink_failing[i]) spdlog::error("output: {}", written.error().message);
+        } else if (sink_failing[i]) {
+          spdlog::info("output {} recovered", parts.sinks[i]->describe());
+        }
+        sink_failing[i] = !written.ok();
+      }
+    }
+    ++report.frames_rendered;
+    if (observer) observer(tick, params, current);
+  }
+
+  control.stop = true;
+  frames.close();
+  states.close();
+  capture_thread.join();
+  track_thread.join();
+  for (auto& sink : parts.sinks) {
+    if (const Status closed = sink->close(); !closed.ok()) {
+      spdlog::error("output: {}", closed.error().message);
+      ++report.sink_errors;
+    }
+  }
+
+  report.frames_captured = capture.captured;
+  report.frames_dropped_slot = frames.dropped();
+  report.frames_dropped_no_buffer = capture.no_buffer;
+  report.source_losses = capture.losses;
+  report.frames_analysed = track.analysed;
+  report.frames_tracked = track.tracked;
+  report.last_capture_time_s = capture.last_capture_time_s;
+  report.decode = std::move(capture.decode);
+  report.track = std::move(track.track);
+  report.source_error = std::move(capture.error);
+  report.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  return report;
+}
+
+}  // namespace toonface::daemon

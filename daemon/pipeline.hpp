@@ -1,0 +1,96 @@
+// The pipeline's threads: capture -> track -> render loop -> sinks.
+//
+//   capture thread   FrameSource::read  --Frame-->      [frame slot]
+//   track thread     FaceTracker::track --FaceState-->  [state slot]
+//   render loop      Mapper -> Renderer -> every FrameSink (the caller's thread)
+//
+// Live (Pacing::kRealtime): the slots overwrite and count drops, the render
+// loop ticks from a monotonic clock at the output rate, so a slow stage
+// never stalls capture and the output rate stays constant.
+// Replay as fast as possible (Pacing::kAsFastAsPossible): the slots are
+// lossless and output tick k shows the newest face state whose capture time
+// is <= k / fps, so the result is the same as a real-time run, frame for frame.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "avatar/mapper.hpp"
+#include "avatar/renderer.hpp"
+#include "common/result.hpp"
+#include "daemon/io/sink.hpp"
+#include "daemon/io/source.hpp"
+#include "daemon/stage_timer.hpp"
+#include "tracker/face_tracker.hpp"
+
+namespace toonface::daemon {
+
+enum class Pacing { kRealtime, kAsFastAsPossible };
+
+// Opens (or reopens) the source; called on the capture thread after a loss.
+using SourceOpener = std::function<Result<std::unique_ptr<io::FrameSource>>()>;
+
+struct PipelineParts {
+  std::unique_ptr<io::FrameSource> source;  // already open
+  SourceOpener reopen;                      // may be empty: then a lost source ends the run
+  std::unique_ptr<tracker::FaceTracker> tracker;
+  std::unique_ptr<avatar::Renderer> renderer;  // created on the thread that calls run()
+  std::vector<std::unique_ptr<io::FrameSink>> sinks;
+};
+
+struct PipelineOptions {
+  Pacing pacing = Pacing::kRealtime;
+  int output_fps = 30;
+  // Reopen the source after it fails or ends (the daemon); otherwise the end
+  // of the source ends the run (replay).
+  bool keep_alive = false;
+  int reopen_interval_ms = 1000;
+  avatar::MapperSettings mapper;
+};
+
+// Shared between the render loop and whoever steers it (signal handling).
+struct PipelineControl {
+  std::atomic<bool> stop{false};
+  // A new mapper setting to apply at the next tick (config reload).
+  std::mutex mutex;
+  std::optional<avatar::MapperSettings> pending_mapper;
+};
+
+struct PipelineReport {
+  std::uint64_t frames_captured = 0;
+  std::uint64_t frames_dropped_slot = 0;       // overwritten before the tracker took them
+  std::uint64_t frames_dropped_no_buffer = 0;  // pool exhausted
+  std::uint64_t frames_analysed = 0;
+  std::uint64_t frames_tracked = 0;
+  std::uint64_t frames_rendered = 0;
+  std::uint64_t late_ticks = 0;  // realtime: ticks that started after their slot
+  std::uint64_t sink_errors = 0;
+  std::uint64_t source_losses = 0;
+  double wall_s = 0;
+  double last_capture_time_s = 0;
+  StageTimes decode, track, render, encode;
+  // The error the source ended with (replay), if any.
+  std::optional<Error> source_error;
+};
+
+// Called from the render loop after each tick, for tests and tools:
+// (output tick index, rig parameters drawn, face state used).
+using TickObserver =
+    std::function<void(std::uint64_t, const avatar::RigParams&, const tracker::FaceState&)>;
+
+// Runs the pipeline on the calling thread (the render loop) plus a capture
+// and a track thread, until the source ends (keep_alive false) or
+// control.stop is set. Requires parts.source, parts.tracker and
+// parts.renderer; no exception leaves the threads.
+PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
+                            PipelineControl& control, const TickObserver& observer = {});
+
+// The mapper's input from the tracker's output.
+avatar::Performance performance_of(const tracker::FaceState& state);
+
+}  // namespace toonface::daemon

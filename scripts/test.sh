@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Installs the dependencies, builds toonface and runs every test:
+#   1. the release build and the whole ctest suite (unit, integration on real
+#      video with real ffmpeg/ffprobe);
+#   2. the pipeline's threads under ThreadSanitizer, and the unit tests of
+#      common/, daemon/io/ and the pipeline under AddressSanitizer + UBSan;
+#   3. clang-format on every C++ file.
+# Needs ../shared/data beside the checkout (or TOONFACE_DATA).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs=$(nproc)
+
+bash scripts/install-deps.sh
+
+data="${TOONFACE_DATA:-$(pwd)/../shared/data}"
+if [ ! -d "$data" ]; then
+  echo "test.sh: test data not found at $data (set TOONFACE_DATA to the shared/data folder)" >&2
+  exit 1
+fi
+
+echo "== format check"
+git ls-files '*.cpp' '*.hpp' | xargs clang-format --dry-run --Werror
+
+echo "== release build and full suite"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+cmake --build build -j"$jobs"
+(cd build && ctest --output-on-failure -j"$jobs" --timeout 600)
+
+echo "== ThreadSanitizer: the pipeline"
+cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTOONFACE_SANITIZE=thread >/dev/null
+cmake --build build-tsan -j"$jobs" --target test_pipeline
+TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" build-tsan/tests/test_pipeline
+
+echo "== AddressSanitizer + UBSan: common, io, pipeline"
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTOONFACE_SANITIZE=address,undefined >/dev/null
+cmake --build build-asan -j"$jobs" --target test_common test_io test_pipeline
+export ASAN_OPTIONS="detect_leaks=1" UBSAN_OPTIONS="halt_on_error=1 print_stacktrace=1"
+build-asan/tests/test_common
+build-asan/tests/test_io
+build-asan/tests/test_pipeline
+echo "== all tests passed"

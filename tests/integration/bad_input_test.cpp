@@ -1,0 +1,112 @@
+// Bad input gets one clear error line and a non-zero exit, never a crash.
+#include <gtest/gtest.h>
+
+#include "tests/integration/helpers.hpp"
+#include "tests/support/data_dir.hpp"
+
+namespace toonface::testing {
+namespace {
+
+// Exactly one "toonface: ..." line naming `subject`, a normal exit with
+// `expected_exit` (not a signal, not an abort).
+void expect_one_line_error(const CommandResult& r, int expected_exit, const std::string& subject) {
+  EXPECT_EQ(r.term_signal, 0) << "killed by signal " << r.term_signal << "\n" << r.err;
+  EXPECT_EQ(r.exit_code, expected_exit) << r.err;
+  const auto errors = error_lines(r.err);
+  ASSERT_EQ(errors.size(), 1u) << r.err;
+  EXPECT_NE(errors[0].find(subject), std::string::npos) << errors[0];
+}
+
+TEST(BadInput, MissingInputFile) {
+  TempDir dir;
+  const auto missing = dir / "no-such-clip.wmv";
+  const auto r = run(toonface_exe() + " replay " + missing + " --output " + (dir / "o.mp4"),
+                     dir.path());
+  expect_one_line_error(r, 1, missing);
+}
+
+TEST(BadInput, TruncatedClip) {
+  TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
+  TempDir dir;
+  const auto cut = dir / "video14-cut.wmv";
+  {
+    const std::string bytes = read_file(clip);
+    std::ofstream(cut, std::ios::binary).write(bytes.data(), static_cast<long>(bytes.size() * 4 / 10));
+  }
+  const auto r = run(toonface_exe() + " replay " + cut + " --output " + (dir / "o.mp4"), dir.path());
+  expect_one_line_error(r, 1, cut);
+}
+
+TEST(BadInput, GarbageFile) {
+  TempDir dir;
+  const auto junk = dir / "junk.mp4";
+  std::ofstream(junk) << std::string(5000, 'x');
+  const auto r = run(toonface_exe() + " replay " + junk + " --output " + (dir / "o.mp4"), dir.path());
+  expect_one_line_error(r, 1, junk);
+}
+
+TEST(BadInput, UnknownOutputScheme) {
+  TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
+  TempDir dir;
+  const auto r = run(toonface_exe() + " replay " + shell_quote(clip) + " --output ftp://host/x",
+                     dir.path());
+  expect_one_line_error(r, 1, "ftp://host/x");
+}
+
+TEST(BadInput, V4l2OutputThatIsNotACharacterDeviceIsRefusedAndNotCreated) {
+  TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
+  TempDir dir;
+  const auto fake_device = dir / "video42";
+  const auto r = run(toonface_exe() + " replay " + shell_quote(clip) + " --output v4l2:" + fake_device,
+                     dir.path());
+  expect_one_line_error(r, 1, fake_device);
+  EXPECT_FALSE(std::filesystem::exists(fake_device));
+}
+
+TEST(BadInput, RtpWithoutSdpIsAUsageError) {
+  TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
+  TempDir dir;
+  const auto r = run(toonface_exe() + " replay " + shell_quote(clip) + " --output rtp://127.0.0.1:25010",
+                     dir.path());
+  expect_one_line_error(r, 2, "output.sdp");
+}
+
+TEST(BadInput, BrokenConfig) {
+  TempDir dir;
+  const auto config = dir / "broken.toml";
+  std::ofstream(config) << "[output]\nfps = \"fast\"\n";
+  const auto r = run(toonface_exe() + " run --config " + config, dir.path());
+  expect_one_line_error(r, 2, config + ": output.fps");
+}
+
+TEST(BadInput, ConfigWithSyntaxError) {
+  TempDir dir;
+  const auto config = dir / "syntax.toml";
+  std::ofstream(config) << "[input\nsource = 3\n";
+  const auto r = run(toonface_exe() + " run --config " + config, dir.path());
+  expect_one_line_error(r, 2, config + ":1");
+}
+
+TEST(BadInput, MissingCameraAtStart) {
+  TempDir dir;
+  const auto config = dir / "camera.toml";
+  std::ofstream(config) << "[input]\nsource = \"v4l2:/dev/video-none\"\n[output]\ntargets = [\""
+                        << (dir / "o.mp4") << "\"]\n";
+  const auto r = run(toonface_exe() + " run --config " + config, dir.path());
+  expect_one_line_error(r, 1, "/dev/video-none");
+}
+
+TEST(BadInput, UnreadableImageInTrackImage) {
+  TempDir dir;
+  const auto r = run(toonface_exe() + " track-image " + (dir / "none.png"), dir.path());
+  expect_one_line_error(r, 1, "none.png");
+}
+
+TEST(BadInput, BadRenderParameter) {
+  TempDir dir;
+  const auto r = run(toonface_exe() + " render --param wobble=3 --out " + (dir / "x.png"), dir.path());
+  expect_one_line_error(r, 2, "wobble");
+}
+
+}  // namespace
+}  // namespace toonface::testing

@@ -1,0 +1,94 @@
+#include <gtest/gtest.h>
+
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "daemon/io/frame.hpp"
+
+namespace toonface::io {
+namespace {
+
+TEST(FramePool, HandsOutEveryBufferThenRefuses) {
+  FramePool pool(3, 100);
+  EXPECT_EQ(pool.buffer_count(), 3);
+  EXPECT_EQ(pool.buffer_bytes(), 100u);
+  std::vector<FrameLease> leases;
+  for (int i = 0; i < 3; ++i) {
+    auto lease = pool.acquire();
+    ASSERT_TRUE(lease.has_value()) << "buffer " << i;
+    EXPECT_TRUE(lease->valid());
+    EXPECT_EQ(lease->size_bytes(), 100u);
+    leases.push_back(std::move(*lease));
+  }
+  EXPECT_EQ(pool.free_count(), 0);
+  EXPECT_FALSE(pool.acquire().has_value());
+  // Distinct buffers: writing one must not show through another.
+  for (std::size_t i = 0; i < leases.size(); ++i)
+    leases[i].data()[0] = static_cast<std::uint8_t>(i + 1);
+  for (std::size_t i = 0; i < leases.size(); ++i) EXPECT_EQ(leases[i].data()[0], i + 1);
+}
+
+TEST(FramePool, DestroyedLeaseReturnsItsBuffer) {
+  FramePool pool(1, 16);
+  {
+    auto lease = pool.acquire();
+    ASSERT_TRUE(lease);
+    EXPECT_EQ(pool.free_count(), 0);
+  }
+  EXPECT_EQ(pool.free_count(), 1);
+  EXPECT_TRUE(pool.acquire().has_value());
+}
+
+TEST(FramePool, MoveTransfersOwnershipWithoutReturning) {
+  FramePool pool(2, 8);
+  auto first = pool.acquire();
+  ASSERT_TRUE(first);
+  std::uint8_t* data = first->data();
+  FrameLease moved(std::move(*first));
+  EXPECT_FALSE(first->valid());
+  EXPECT_EQ(first->data(), nullptr);
+  EXPECT_TRUE(moved.valid());
+  EXPECT_EQ(moved.data(), data);
+  EXPECT_EQ(pool.free_count(), 1);  // moving must not release
+
+  auto second = pool.acquire();
+  ASSERT_TRUE(second);
+  EXPECT_EQ(pool.free_count(), 0);
+  // Move-assigning over a held lease returns the overwritten one.
+  moved = std::move(*second);
+  EXPECT_EQ(pool.free_count(), 1);
+  EXPECT_TRUE(moved.valid());
+  moved = FrameLease();
+  EXPECT_EQ(pool.free_count(), 2);
+}
+
+TEST(FramePool, LeaseMayOutliveThePool) {
+  std::optional<FrameLease> lease;
+  {
+    FramePool pool(1, 32);
+    lease = pool.acquire();
+    ASSERT_TRUE(lease);
+  }
+  lease->data()[31] = 7;  // storage still alive (ASan would flag otherwise)
+  EXPECT_EQ(lease->data()[31], 7);
+  lease.reset();
+}
+
+TEST(FramePool, ConcurrentAcquireAndReleaseKeepsCount) {
+  FramePool pool(4, 64);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&pool] {
+      for (int i = 0; i < 2000; ++i) {
+        auto lease = pool.acquire();
+        if (lease) lease->data()[0] = 1;
+      }
+    });
+  }
+  for (auto& thread : threads) thread.join();
+  EXPECT_EQ(pool.free_count(), 4);
+}
+
+}  // namespace
+}  // namespace toonface::io

@@ -1,0 +1,228 @@
+// The pipeline's threading and timing, with fake stages.
+#include "daemon/pipeline.hpp"
+
+#include <cstring>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+namespace toonface::daemon {
+namespace {
+
+constexpr int kWidth = 32;
+constexpr int kHeight = 24;
+
+// Delivers `count` frames at `fps` timestamps, as fast as it is asked.
+class FakeSource : public io::FrameSource {
+ public:
+  FakeSource(int count, double fps, int fail_after = -1)
+      : count_(count), fps_(fps), fail_after_(fail_after) {
+    info_.width_px = kWidth;
+    info_.height_px = kHeight;
+    info_.fps = fps;
+    info_.duration_s = count / fps;
+    info_.description = "fake";
+  }
+  const io::SourceInfo& info() const override { return info_; }
+  Result<std::optional<io::Frame>> read(io::FramePool& pool) override {
+    if (fail_after_ >= 0 && next_ >= fail_after_) return Error{"fake: device gone"};
+    if (next_ >= count_) return std::optional<io::Frame>{};
+    auto lease = pool.acquire();
+    if (!lease) {
+      ++no_buffer_;
+      return read(pool);
+    }
+    io::Frame frame;
+    frame.pixels = std::move(*lease);
+    std::memset(frame.pixels.data(), next_ & 0xff, frame.pixels.size_bytes());
+    frame.width_px = kWidth;
+    frame.height_px = kHeight;
+    frame.stride_bytes = kWidth * 3;
+    frame.capture_time_us = static_cast<std::int64_t>(next_ * 1e6 / fps_);
+    frame.sequence = static_cast<std::uint64_t>(next_);
+    ++next_;
+    return std::optional<io::Frame>(std::move(frame));
+  }
+  std::uint64_t dropped_no_buffer() const override { return no_buffer_; }
+
+ private:
+  io::SourceInfo info_;
+  int count_;
+  double fps_;
+  int fail_after_;
+  int next_ = 0;
+  std::uint64_t no_buffer_ = 0;
+};
+
+// Tracks every frame whose sequence is outside [lost_from, lost_to); yaw
+// equals the sequence number so ticks can be matched to frames.
+class FakeTracker : public tracker::FaceTracker {
+ public:
+  FakeTracker(int lost_from, int lost_to, int delay_ms = 0)
+      : lost_from_(lost_from), lost_to_(lost_to), delay_ms_(delay_ms) {}
+  std::vector<tracker::Face> find_faces(const cv::Mat&, bool) override { return {}; }
+  tracker::FaceState track(const cv::Mat& gray, std::int64_t t_us, std::uint64_t seq) override {
+    if (delay_ms_ > 0) std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms_));
+    EXPECT_EQ(gray.at<unsigned char>(0, 0), static_cast<unsigned char>(seq & 0xff));
+    tracker::FaceState s;
+    s.capture_time_us = t_us;
+    s.frame_sequence = seq;
+    const int i = static_cast<int>(seq);
+    s.tracked = i < lost_from_ || i >= lost_to_;
+    s.face.pose.yaw_deg = static_cast<double>(seq % 30);
+    return s;
+  }
+  tracker::TrackTiming last_timing() const override { return {}; }
+
+ private:
+  int lost_from_, lost_to_, delay_ms_;
+};
+
+class FakeRenderer : public avatar::Renderer {
+ public:
+  ImageView render(const avatar::RigParams&) override {
+    return ImageView{pixels_.data(), kWidth, kHeight, kWidth * 4, PixelFormat::kRgba32};
+  }
+  const std::string& gl_renderer() const override { return name_; }
+
+ private:
+  std::vector<std::uint8_t> pixels_ = std::vector<std::uint8_t>(kWidth * kHeight * 4);
+  std::string name_ = "fake";
+};
+
+class RecordingSink : public io::FrameSink {
+ public:
+  explicit RecordingSink(std::vector<std::int64_t>* pts) : pts_(pts) {}
+  Status write(const ImageView&, std::int64_t pts_us) override {
+    pts_->push_back(pts_us);
+    return {};
+  }
+  Status close() override { return {}; }
+  const std::string& describe() const override { return name_; }
+
+ private:
+  std::vector<std::int64_t>* pts_;
+  std::string name_ = "recording";
+};
+
+PipelineParts fake_parts(std::unique_ptr<io::FrameSource> source,
+                         std::unique_ptr<tracker::FaceTracker> face_tracker,
+                         std::vector<std::int64_t>* pts) {
+  PipelineParts parts;
+  parts.source = std::move(source);
+  parts.tracker = std::move(face_tracker);
+  parts.renderer = std::make_unique<FakeRenderer>();
+  parts.sinks.push_back(std::make_unique<RecordingSink>(pts));
+  return parts;
+}
+
+TEST(Pipeline, ReplayAsFastAsPossibleDoublesA15FpsSourceAt30Fps) {
+  std::vector<std::int64_t> pts;
+  std::vector<std::uint64_t> tick_frame;
+  PipelineControl control;
+  PipelineOptions options;
+  options.pacing = Pacing::kAsFastAsPossible;
+  const auto report = run_pipeline(
+      fake_parts(std::make_unique<FakeSource>(30, 15), std::make_unique<FakeTracker>(99, 99),
+                 &pts),
+      options, control,
+      [&](std::uint64_t, const avatar::RigParams&, const tracker::FaceState& s) {
+        tick_frame.push_back(s.frame_sequence);
+      });
+  EXPECT_EQ(report.frames_captured, 30u);
+  EXPECT_EQ(report.frames_analysed, 30u);
+  EXPECT_EQ(report.frames_dropped_slot, 0u);
+  ASSERT_EQ(pts.size(), 60u);  // 2 s of source at 30 fps
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    EXPECT_NEAR(static_cast<double>(pts[k]), k * 1e6 / 30, 1.0);
+    // Tick k (at k/30 s) shows the newest frame captured at or before it.
+    EXPECT_EQ(tick_frame[k], k / 2) << "tick " << k;
+  }
+}
+
+TEST(Pipeline, LostFaceEasesToNeutralAndBack) {
+  std::vector<std::int64_t> pts;
+  std::vector<double> presence_yaw;
+  PipelineControl control;
+  PipelineOptions options;
+  options.pacing = Pacing::kAsFastAsPossible;
+  options.mapper.follow_s = 0;
+  options.mapper.lost_ease_s = 0.5;
+  options.mapper.found_ease_s = 0.5;
+  // Yaw is the frame number mod 30; lost for frames 60..89 (2 s).
+  auto tracker = std::make_unique<FakeTracker>(60, 90);
+  std::vector<avatar::RigParams> params;
+  run_pipeline(fake_parts(std::make_unique<FakeSource>(150, 30), std::move(tracker), &pts),
+               options, control,
+               [&](std::uint64_t, const avatar::RigParams& p, const tracker::FaceState&) {
+                 params.push_back(p);
+               });
+  ASSERT_EQ(params.size(), 150u);
+  // 1 s after the loss (frame 90 is the first found again) the pose is neutral...
+  EXPECT_NEAR(params[89].yaw_deg, 0.0, 1e-9);
+  // ...right after the loss it is still mostly the tracked pose (yaw 29 at frame 59)...
+  EXPECT_GT(params[61].yaw_deg, 20.0);
+  // ...and the ease is monotone on the way down.
+  for (int k = 61; k < 80; ++k) EXPECT_LE(params[k + 1].yaw_deg, params[k].yaw_deg + 1e-9);
+  // Half an ease after the return, the avatar is back on the face.
+  EXPECT_NEAR(params[110].yaw_deg, 110 % 30, 1e-6);
+}
+
+TEST(Pipeline, ReplayEndsWithTheSourceError) {
+  std::vector<std::int64_t> pts;
+  PipelineControl control;
+  PipelineOptions options;
+  options.pacing = Pacing::kAsFastAsPossible;
+  const auto report = run_pipeline(
+      fake_parts(std::make_unique<FakeSource>(30, 15, 10), std::make_unique<FakeTracker>(99, 99),
+                 &pts),
+      options, control);
+  ASSERT_TRUE(report.source_error.has_value());
+  EXPECT_EQ(report.source_error->message, "fake: device gone");
+  EXPECT_EQ(report.frames_captured, 10u);
+}
+
+TEST(Pipeline, KeepAliveReopensALostSourceAndKeepsRendering) {
+  std::vector<std::int64_t> pts;
+  PipelineControl control;
+  PipelineOptions options;
+  options.pacing = Pacing::kRealtime;
+  options.keep_alive = true;
+  options.reopen_interval_ms = 20;
+  auto parts = fake_parts(std::make_unique<FakeSource>(1000, 30, 5),
+                          std::make_unique<FakeTracker>(99, 99), &pts);
+  std::atomic<int> reopens{0};
+  parts.reopen = [&]() -> Result<std::unique_ptr<io::FrameSource>> {
+    ++reopens;
+    return std::unique_ptr<io::FrameSource>(std::make_unique<FakeSource>(1000, 30, 5));
+  };
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(400));
+    control.stop = true;
+  });
+  const auto report = run_pipeline(std::move(parts), options, control);
+  stopper.join();
+  EXPECT_GE(reopens.load(), 2);
+  EXPECT_GE(report.source_losses, 2u);
+  EXPECT_GT(report.frames_captured, 10u);
+  EXPECT_GT(report.frames_rendered, 3u);  // the render loop never waited on capture
+  EXPECT_FALSE(report.source_error.has_value());
+}
+
+TEST(Pipeline, ASlowTrackerDropsFramesInsteadOfStallingCapture) {
+  std::vector<std::int64_t> pts;
+  PipelineControl control;
+  PipelineOptions options;
+  options.pacing = Pacing::kRealtime;
+  // 300 frames delivered as fast as the source can; the tracker needs 20 ms each.
+  const auto report = run_pipeline(
+      fake_parts(std::make_unique<FakeSource>(300, 1000), std::make_unique<FakeTracker>(999, 999, 20),
+                 &pts),
+      options, control);
+  EXPECT_EQ(report.frames_captured, 300u);
+  EXPECT_LT(report.frames_analysed, report.frames_captured);
+  EXPECT_GT(report.frames_dropped_slot + report.frames_dropped_no_buffer, 0u);
+}
+
+}  // namespace
+}  // namespace toonface::daemon

@@ -1,0 +1,125 @@
+// The pose model file: the committed one loads, broken ones are refused
+// with a message naming the file.
+#include "tracker/pose_model.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "tests/tracker/tracker_fixture.hpp"
+
+namespace toonface::tracker {
+namespace {
+
+namespace fs = std::filesystem;
+
+class PoseModelFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("toonface_pose_model_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // The committed model with one change, written to a scratch file.
+  std::string write_variant(const std::string& name, void (*edit)(nlohmann::json&)) {
+    std::ifstream in(testing::pose_model_path());
+    nlohmann::json doc = nlohmann::json::parse(in);
+    edit(doc);
+    const std::string path = (dir_ / name).string();
+    std::ofstream(path) << doc.dump();
+    return path;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(PoseModelFile, CommittedModelLoadsWithPlausibleCoefficients) {
+  Result<PoseModel> model = load_pose_model(testing::pose_model_path());
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  // Turning left moves the nose tip left (Ry < 0): yaw falls with Ry.
+  EXPECT_LT(model->mapping.yaw_deg[1], -30);
+  EXPECT_NEAR(model->mapping.roll_gain, 1.0, 0.2);
+  EXPECT_GT(model->fit.held_out_count, 500);
+  EXPECT_GT(model->fit.held_out_mae_yaw_deg, 0);
+  EXPECT_LT(model->fit.held_out_mae_yaw_deg, 8);
+}
+
+TEST_F(PoseModelFile, WrongVersionIsRefusedNamingTheFile) {
+  const std::string path = write_variant("v3.json", [](nlohmann::json& d) { d["version"] = 3; });
+  Result<PoseModel> model = load_pose_model(path);
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().message.find(path), std::string::npos) << model.error().message;
+  EXPECT_NE(model.error().message.find("version 3"), std::string::npos) << model.error().message;
+}
+
+TEST_F(PoseModelFile, WrongFormatIsRefusedNamingTheFile) {
+  const std::string path =
+      write_variant("other.json", [](nlohmann::json& d) { d["format"] = "something-else"; });
+  Result<PoseModel> model = load_pose_model(path);
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().message.find(path), std::string::npos) << model.error().message;
+  EXPECT_NE(model.error().message.find("something-else"), std::string::npos);
+}
+
+TEST_F(PoseModelFile, MissingCoefficientIsRefused) {
+  const std::string path =
+      write_variant("partial.json", [](nlohmann::json& d) { d["yaw_deg"].erase("ry"); });
+  Result<PoseModel> model = load_pose_model(path);
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().message.find(path), std::string::npos) << model.error().message;
+}
+
+TEST_F(PoseModelFile, NotJsonIsRefused) {
+  const std::string path = (dir_ / "garbage.json").string();
+  std::ofstream(path) << "not json {";
+  Result<PoseModel> model = load_pose_model(path);
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().message.find(path), std::string::npos);
+}
+
+TEST_F(PoseModelFile, SaveThenLoadRoundTrips) {
+  PoseModel model;
+  model.mapping.yaw_deg = {1, 2, 3, 4, 5, 6};
+  model.mapping.roll_gain = 0.9;
+  model.fit.held_out_mae_pitch_deg = 4.5;
+  const std::string path = (dir_ / "round.json").string();
+  ASSERT_TRUE(save_pose_model(path, model).ok());
+  Result<PoseModel> loaded = load_pose_model(path);
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  EXPECT_EQ(loaded->mapping.yaw_deg, model.mapping.yaw_deg);
+  EXPECT_EQ(loaded->mapping.pitch_deg, model.mapping.pitch_deg);
+  EXPECT_DOUBLE_EQ(loaded->mapping.roll_gain, 0.9);
+  EXPECT_DOUBLE_EQ(loaded->fit.held_out_mae_pitch_deg, 4.5);
+}
+
+TEST_F(PoseModelFile, TrackerCreateReportsABadPoseModel) {
+  const std::string path = write_variant("v0.json", [](nlohmann::json& d) { d["version"] = 0; });
+  TrackerSettings settings;
+  settings.pose_model_path = path;
+  auto tracker = FaceTracker::create(settings);
+  ASSERT_FALSE(tracker.ok());
+  EXPECT_NE(tracker.error().message.find(path), std::string::npos) << tracker.error().message;
+}
+
+TEST_F(PoseModelFile, TrackerCreateReportsAMissingOrCorruptShapeModel) {
+  TrackerSettings settings;
+  settings.shape_model_path = (dir_ / "absent.dat").string();
+  auto missing = FaceTracker::create(settings);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find(settings.shape_model_path), std::string::npos);
+
+  settings.shape_model_path = (dir_ / "corrupt.dat").string();
+  std::ofstream(settings.shape_model_path) << "definitely not a dlib model";
+  auto corrupt = FaceTracker::create(settings);
+  ASSERT_FALSE(corrupt.ok());
+  EXPECT_NE(corrupt.error().message.find(settings.shape_model_path), std::string::npos)
+      << corrupt.error().message;
+}
+
+}  // namespace
+}  // namespace toonface::tracker

@@ -1,0 +1,35 @@
+// One tracker shared by the tests of this executable: loading the 95 MB
+// shape model takes about a second.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <string>
+
+#include "tests/support/data_dir.hpp"
+#include "tracker/face_tracker.hpp"
+
+namespace toonface::testing {
+
+inline std::string pose_model_path() {
+  return (source_dir() / "models" / "pose_geometric.json").string();
+}
+
+// A fresh tracker (track() keeps state between frames).
+inline std::unique_ptr<tracker::FaceTracker> make_tracker() {
+  tracker::TrackerSettings settings;
+  settings.pose_model_path = pose_model_path();
+  auto created = tracker::FaceTracker::create(settings);
+  EXPECT_TRUE(created.ok()) << (created.ok() ? "" : created.error().message);
+  return created.ok() ? std::move(created).value() : nullptr;
+}
+
+// For find_faces(), which keeps no state.
+inline tracker::FaceTracker& still_tracker() {
+  static std::unique_ptr<tracker::FaceTracker> shared = make_tracker();
+  TOONFACE_CHECK(shared != nullptr, "tracker creation failed");
+  return *shared;
+}
+
+}  // namespace toonface::testing

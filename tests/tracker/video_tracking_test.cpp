@@ -1,0 +1,97 @@
+// Tracking a real webcam clip, compared with the CLM-framework reference.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <set>
+#include <sstream>
+#include <vector>
+
+#include "tests/support/data_dir.hpp"
+#include "tests/tracker/tracker_fixture.hpp"
+
+namespace toonface::tracker {
+namespace {
+
+double pearson(const std::vector<double>& a, const std::vector<double>& b) {
+  const double ma = std::accumulate(a.begin(), a.end(), 0.0) / a.size();
+  const double mb = std::accumulate(b.begin(), b.end(), 0.0) / b.size();
+  double sab = 0, saa = 0, sbb = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    sab += (a[i] - ma) * (b[i] - mb);
+    saa += (a[i] - ma) * (a[i] - ma);
+    sbb += (b[i] - mb) * (b[i] - mb);
+  }
+  return sab / std::sqrt(saa * sbb);
+}
+
+std::vector<FaceState> track_clip(const std::string& path) {
+  auto tracker = testing::make_tracker();
+  std::vector<FaceState> states;
+  if (!tracker) return states;
+  cv::VideoCapture capture(path);
+  EXPECT_TRUE(capture.isOpened()) << path;
+  cv::Mat frame, gray;
+  for (std::uint64_t n = 0; capture.read(frame); ++n) {
+    cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
+    states.push_back(tracker->track(gray, static_cast<std::int64_t>(n) * 66'667, n));
+  }
+  return states;
+}
+
+TEST(VideoTracking, TracksVideo14AndItsYawFollowsTheClmReference) {
+  TOONFACE_REQUIRE_DATA(video, "video/webcam/video14.wmv");
+  TOONFACE_REQUIRE_DATA(pose_ref, "video/webcam/clm_reference/video14_pose.txt");
+  TOONFACE_REQUIRE_DATA(fp_ref, "video/webcam/clm_reference/video14_fp.txt");
+
+  const std::vector<FaceState> states = track_clip(video);
+  ASSERT_EQ(states.size(), 171u);
+  int tracked = 0;
+  for (size_t i = 0; i < states.size(); ++i) {
+    EXPECT_EQ(states[i].frame_sequence, i);
+    tracked += states[i].tracked ? 1 : 0;
+  }
+  std::printf("video14: tracked %d of %zu frames\n", tracked, states.size());
+  EXPECT_GE(tracked, static_cast<int>(std::ceil(0.95 * states.size())));
+
+  // The reference is another tracker's output: its own failure flag
+  // (`success` in _fp.txt) is 0 on 13 frames where its pose is stale, and the
+  // frame after a failure is its re-initialisation; those frames are skipped.
+  std::set<size_t> reference_unreliable;
+  {
+    std::ifstream in(fp_ref);
+    std::string line;
+    for (size_t i = 0; std::getline(in, line); ++i) {
+      std::istringstream fields(line);
+      int frame = 0, success = 1;
+      fields >> frame >> success;
+      if (success == 0) {
+        for (size_t j = (i == 0 ? 0 : i - 1); j <= i + 1; ++j) reference_unreliable.insert(j);
+      }
+    }
+  }
+  // CLM's Ry (radians) has our sign: both grow when the face turns toward
+  // the image's left (checked on video14, default and change_lighting,
+  // where the correlation is positive at 0.7-0.9).
+  std::vector<double> ours, reference;
+  std::ifstream in(pose_ref);
+  std::string line;
+  for (size_t i = 0; std::getline(in, line) && i < states.size(); ++i) {
+    std::istringstream fields(line);
+    double frame, ms, one, tx, ty, tz, rx, ry, rz;
+    ASSERT_TRUE(fields >> frame >> ms >> one >> tx >> ty >> tz >> rx >> ry >> rz) << line;
+    if (!states[i].tracked || reference_unreliable.count(i) != 0) continue;
+    ours.push_back(states[i].face.pose.yaw_deg);
+    reference.push_back(ry * 180.0 / M_PI);
+  }
+  ASSERT_GE(ours.size(), 140u);
+  const double r = pearson(ours, reference);
+  std::printf("video14: yaw vs CLM Ry over %zu frames: r = %.3f\n", ours.size(), r);
+  EXPECT_GE(r, 0.8);
+}
+
+}  // namespace
+}  // namespace toonface::tracker

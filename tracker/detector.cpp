@@ -1,0 +1,44 @@
+#include "tracker/detector.hpp"
+
+#include <dlib/image_processing/frontal_face_detector.h>
+#include <dlib/opencv.h>
+
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
+
+#include "common/check.hpp"
+
+namespace toonface::tracker {
+
+struct FaceDetector::Impl {
+  dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
+};
+
+FaceDetector::FaceDetector() : impl_(std::make_unique<Impl>()) {}
+FaceDetector::~FaceDetector() = default;
+FaceDetector::FaceDetector(FaceDetector&&) noexcept = default;
+FaceDetector& FaceDetector::operator=(FaceDetector&&) noexcept = default;
+
+std::vector<cv::Rect> FaceDetector::detect(const cv::Mat& gray, int upsample_times) {
+  TOONFACE_CHECK(gray.type() == CV_8UC1, "FaceDetector::detect needs an 8-bit grey image");
+  TOONFACE_CHECK(upsample_times >= 0, "upsample_times must be >= 0");
+  cv::Mat work = gray;
+  const int factor = 1 << upsample_times;
+  if (factor > 1) cv::resize(gray, work, cv::Size(), factor, factor, cv::INTER_LINEAR);
+  // The dlib detector only allocates and reads pixels; the library's own
+  // exceptions (bad_alloc) are left to abort like any allocation failure.
+  const dlib::cv_image<unsigned char> image(work);
+  const std::vector<dlib::rectangle> found = impl_->detector(image);
+
+  std::vector<cv::Rect> boxes;
+  boxes.reserve(found.size());
+  for (const auto& r : found) {
+    boxes.emplace_back(static_cast<int>(r.left() / factor), static_cast<int>(r.top() / factor),
+                       static_cast<int>(r.width() / factor), static_cast<int>(r.height() / factor));
+  }
+  std::stable_sort(boxes.begin(), boxes.end(),
+                   [](const cv::Rect& a, const cv::Rect& b) { return a.area() > b.area(); });
+  return boxes;
+}
+
+}  // namespace toonface::tracker

@@ -1,0 +1,34 @@
+// dlib's 68-point ensemble-of-regression-trees shape predictor.
+#pragma once
+
+#include <memory>
+#include <opencv2/core/mat.hpp>
+#include <string>
+
+#include "common/result.hpp"
+#include "tracker/face.hpp"
+
+namespace toonface::tracker {
+
+class LandmarkFitter {
+ public:
+  // Errors name the file: missing, not a dlib shape predictor, or not a
+  // 68-point model.
+  static Result<LandmarkFitter> load(const std::string& model_path);
+
+  ~LandmarkFitter();
+  LandmarkFitter(LandmarkFitter&&) noexcept;
+  LandmarkFitter& operator=(LandmarkFitter&&) noexcept;
+
+  // Requires gray.type() == CV_8UC1. `box` is a face box as dlib's HOG
+  // detector draws it (the predictor was trained on those); it may extend
+  // past the image. Thread-safe for concurrent calls (const, no scratch).
+  Landmarks fit(const cv::Mat& gray, const cv::Rect& box) const;
+
+ private:
+  struct Impl;
+  explicit LandmarkFitter(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace toonface::tracker
