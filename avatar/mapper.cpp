@@ -8,7 +8,9 @@
 namespace toonface::avatar {
 namespace {
 
-double lerp(double a, double b, double t) { return a + (b - a) * t; }
+double lerp(double a, double b, double t) {
+  return a + (b - a) * t;
+}
 
 RigParams target_of(const Performance& p, const MapperSettings& s) {
   RigParams r;

@@ -45,7 +45,7 @@ class Mapper {
 
  private:
   MapperSettings settings_;
-  RigParams followed_;       // the last tracked target, followed with lag
+  RigParams followed_;  // the last tracked target, followed with lag
   double presence_ = 0;
   bool has_target_ = false;
 };

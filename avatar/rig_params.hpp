@@ -10,12 +10,12 @@ struct RigParams {
   double yaw_deg = 0;
   double pitch_deg = 0;
   double roll_deg = 0;
-  double eye_open_left = 1;   // image's left
+  double eye_open_left = 1;  // image's left
   double eye_open_right = 1;
-  double brow_left = 0;       // 0 rest .. 1 raised
+  double brow_left = 0;  // 0 rest .. 1 raised
   double brow_right = 0;
   double mouth_open = 0;
-  double smile = 0;           // 0 neutral .. 1 full smile
+  double smile = 0;  // 0 neutral .. 1 full smile
 };
 
 }  // namespace toonface::avatar

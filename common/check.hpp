@@ -8,12 +8,12 @@
 #include <string_view>
 
 namespace toonface::detail {
-[[noreturn]] void check_failed(const char* condition, std::string_view message,
-                               const char* file, int line);
+[[noreturn]] void check_failed(const char* condition, std::string_view message, const char* file,
+                               int line);
 }  // namespace toonface::detail
 
-#define TOONFACE_CHECK(condition, message)                                             \
-  do {                                                                                 \
-    if (!(condition)) [[unlikely]]                                                     \
-      ::toonface::detail::check_failed(#condition, (message), __FILE__, __LINE__);     \
+#define TOONFACE_CHECK(condition, message)                                         \
+  do {                                                                             \
+    if (!(condition)) [[unlikely]]                                                 \
+      ::toonface::detail::check_failed(#condition, (message), __FILE__, __LINE__); \
   } while (false)

@@ -15,9 +15,12 @@ enum class PixelFormat {
 
 constexpr int bytes_per_pixel(PixelFormat format) {
   switch (format) {
-    case PixelFormat::kBgr24: return 3;
-    case PixelFormat::kRgba32: return 4;
-    case PixelFormat::kGray8: return 1;
+    case PixelFormat::kBgr24:
+      return 3;
+    case PixelFormat::kRgba32:
+      return 4;
+    case PixelFormat::kGray8:
+      return 1;
   }
   return 0;
 }

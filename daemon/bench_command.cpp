@@ -1,14 +1,13 @@
 // `toonface bench`: per-stage and end-to-end timings, on one core and on two.
 #include <sched.h>
+#include <spdlog/spdlog.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-
 #include <opencv2/imgproc.hpp>
-#include <spdlog/spdlog.h>
 
 #include "daemon/assemble.hpp"
 #include "daemon/commands.hpp"
@@ -32,8 +31,7 @@ std::string cpu_model() {
 }
 
 void print_stage(const char* name, const StageTimes& times) {
-  std::printf("  %-10s %9.2f %9.2f %7zu\n", name, times.median_ms(), times.p99_ms(),
-              times.count());
+  std::printf("  %-10s %9.2f %9.2f %7zu\n", name, times.median_ms(), times.p99_ms(), times.count());
 }
 
 // Each configuration runs in its own process, pinned before exec, so every
@@ -54,7 +52,7 @@ int run_pinned_children(const BenchArgs& args) {
       for (int c = 0; c < cores; ++c) CPU_SET(c, &set);
       sched_setaffinity(0, sizeof set, &set);
       const std::string cores_text = std::to_string(cores);
-      const char* child_argv[] = {"toonface", "bench", args.input.c_str(), "--cores",
+      const char* child_argv[] = {"toonface",         "bench", args.input.c_str(), "--cores",
                                   cores_text.c_str(), nullptr};
       execv("/proc/self/exe", const_cast<char* const*>(child_argv));
       _exit(127);
@@ -74,9 +72,9 @@ int run_bench(const BenchArgs& args) {
 
   Config config = default_config();
   config.input.source = args.input;
-  const fs::path dir = args.sink_dir.empty()
-                           ? fs::temp_directory_path() / ("toonface-bench-" + std::to_string(getpid()))
-                           : fs::path(args.sink_dir);
+  const fs::path dir = args.sink_dir.empty() ? fs::temp_directory_path() /
+                                                   ("toonface-bench-" + std::to_string(getpid()))
+                                             : fs::path(args.sink_dir);
   fs::create_directories(dir);
   config.output.targets = {(dir / "bench.mp4").string()};
   auto validated = validate_config(config, "bench");
@@ -103,7 +101,8 @@ int run_bench(const BenchArgs& args) {
     const auto t0 = std::chrono::steady_clock::now();
     auto read = p.source->read(pool);
     if (!read.ok() || !read.value()) break;
-    decode.add_ms(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    decode.add_ms(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     const io::Frame& frame = *read.value();
     const cv::Mat bgr(frame.height_px, frame.width_px, CV_8UC3, frame.pixels.data(),
                       static_cast<std::size_t>(frame.stride_bytes));
@@ -121,7 +120,8 @@ int run_bench(const BenchArgs& args) {
     }
     {
       ScopedTimer timer(&encode);
-      (void)p.sinks.front()->write(image, static_cast<std::int64_t>(frames) * 1000000 / config.output.fps);
+      (void)p.sinks.front()->write(image,
+                                   static_cast<std::int64_t>(frames) * 1000000 / config.output.fps);
     }
     ++frames;
   }
@@ -153,12 +153,13 @@ int run_bench(const BenchArgs& args) {
   print_stage("estimate", estimate);
   print_stage("render", render);
   print_stage("encode", encode);
-  std::printf("  end-to-end: %llu source frames -> %llu output frames in %.2f s: %.1f output fps "
-              "(%.1f source fps)\n\n",
-              static_cast<unsigned long long>(report.frames_captured),
-              static_cast<unsigned long long>(report.frames_rendered), report.wall_s,
-              static_cast<double>(report.frames_rendered) / report.wall_s,
-              static_cast<double>(report.frames_captured) / report.wall_s);
+  std::printf(
+      "  end-to-end: %llu source frames -> %llu output frames in %.2f s: %.1f output fps "
+      "(%.1f source fps)\n\n",
+      static_cast<unsigned long long>(report.frames_captured),
+      static_cast<unsigned long long>(report.frames_rendered), report.wall_s,
+      static_cast<double>(report.frames_rendered) / report.wall_s,
+      static_cast<double>(report.frames_captured) / report.wall_s);
   return kExitOk;
 }
 

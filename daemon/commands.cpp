@@ -1,15 +1,15 @@
 #include "daemon/commands.hpp"
 
+#include <spdlog/spdlog.h>
+#include <systemd/sd-daemon.h>
+
 #include <atomic>
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <spdlog/spdlog.h>
-#include <systemd/sd-daemon.h>
 
 #include "avatar/params.hpp"
 #include "daemon/assemble.hpp"
@@ -39,8 +39,8 @@ void log_report(const PipelineReport& r) {
 
 // A file that ends well before the duration its header announces was cut
 // short: FFmpeg often reads such a file to a "clean" end, so say it here.
-std::optional<Error> check_complete(const std::string& input, double announced_s,
-                                    double source_fps, const PipelineReport& report) {
+std::optional<Error> check_complete(const std::string& input, double announced_s, double source_fps,
+                                    const PipelineReport& report) {
   if (announced_s <= 0 || report.frames_captured == 0) return std::nullopt;
   const double slack_s = std::max(0.5, source_fps > 0 ? 3.0 / source_fps : 0.5);
   if (report.last_capture_time_s + slack_s >= announced_s) return std::nullopt;
@@ -166,12 +166,13 @@ int run_daemon(const RunArgs& args) {
     std::lock_guard lock(reload_mutex);
     const Config& running = rebuild_with ? *rebuild_with : config;
     const bool same_parts =
-        next.input.source == running.input.source && next.input.width_px == running.input.width_px &&
+        next.input.source == running.input.source &&
+        next.input.width_px == running.input.width_px &&
         next.input.height_px == running.input.height_px && next.input.fps == running.input.fps &&
         next.output.targets == running.output.targets &&
         next.output.width_px == running.output.width_px &&
-        next.output.height_px == running.output.height_px && next.output.fps == running.output.fps &&
-        next.output.sdp_path == running.output.sdp_path &&
+        next.output.height_px == running.output.height_px &&
+        next.output.fps == running.output.fps && next.output.sdp_path == running.output.sdp_path &&
         next.output.bitrate_kbps == running.output.bitrate_kbps &&
         next.output.v4l2_format == running.output.v4l2_format &&
         next.tracker.shape_model_path == running.tracker.shape_model_path &&
@@ -300,7 +301,8 @@ int run_render(const RenderArgs& args) {
     return kExitFailure;
   }
   const ImageView image = renderer.value()->render(params);
-  const cv::Mat rgba(image.height_px, image.width_px, CV_8UC4, const_cast<std::uint8_t*>(image.data),
+  const cv::Mat rgba(image.height_px, image.width_px, CV_8UC4,
+                     const_cast<std::uint8_t*>(image.data),
                      static_cast<std::size_t>(image.stride_bytes));
   cv::Mat bgra;
   cv::cvtColor(rgba, bgra, cv::COLOR_RGBA2BGRA);

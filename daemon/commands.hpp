@@ -51,7 +51,7 @@ int run_render(const RenderArgs& args);
 
 struct BenchArgs {
   std::string input;
-  int cores = 0;  // 0: measure on one core and on two, each in a child process
+  int cores = 0;         // 0: measure on one core and on two, each in a child process
   std::string sink_dir;  // where the encode stage writes (a temp dir when empty)
 };
 int run_bench(const BenchArgs& args);

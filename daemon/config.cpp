@@ -1,5 +1,7 @@
 #include "daemon/config.hpp"
 
+#include <toml++/toml.h>
+
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
@@ -7,8 +9,6 @@
 #include <fstream>
 #include <set>
 #include <sstream>
-
-#include <toml++/toml.h>
 
 namespace toonface::daemon {
 namespace {
@@ -107,8 +107,7 @@ std::string key_error(const std::string& origin, const std::string& key,
 }  // namespace
 
 std::string default_models_dir() {
-  if (const char* env = std::getenv("TOONFACE_MODELS"); env != nullptr && *env != '\0')
-    return env;
+  if (const char* env = std::getenv("TOONFACE_MODELS"); env != nullptr && *env != '\0') return env;
   // A build tree uses its own checkout's models; an installed copy whose
   // checkout is gone uses the installed ones.
   const fs::path source_models = fs::path(TOONFACE_SOURCE_DIR) / "models";
@@ -119,7 +118,8 @@ std::string default_models_dir() {
 Config default_config() {
   Config config;
   config.tracker.shape_model_path = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
-  config.tracker.pose_model_path = (fs::path(default_models_dir()) / "pose_geometric.json").string();
+  config.tracker.pose_model_path =
+      (fs::path(default_models_dir()) / "pose_geometric.json").string();
   return config;
 }
 
@@ -137,7 +137,8 @@ Result<LoadedConfig> validate_config(Config config, const std::string& origin) {
   if (in.source.empty()) return Error{key_error(origin, "input.source", "must not be empty")};
   if (in.width_px < 16 || in.width_px > 4096 || in.height_px < 16 || in.height_px > 4096)
     return Error{key_error(origin, "input.width/height", "must be 16..4096")};
-  if (!(in.fps > 0 && in.fps <= 240)) return Error{key_error(origin, "input.fps", "must be in (0, 240]")};
+  if (!(in.fps > 0 && in.fps <= 240))
+    return Error{key_error(origin, "input.fps", "must be in (0, 240]")};
   if (in.timeout_ms < 100 || in.timeout_ms > 60000)
     return Error{key_error(origin, "input.timeout_ms", "must be 100..60000")};
   if (in.reopen_interval_ms < 10 || in.reopen_interval_ms > 60000)
@@ -165,8 +166,8 @@ Result<LoadedConfig> validate_config(Config config, const std::string& origin) {
   TrackerConfig& tr = config.tracker;
   if (!(tr.detect_scale > 0.05 && tr.detect_scale <= 1.0))
     return Error{key_error(origin, "tracker.detect_scale", "must be in (0.05, 1]")};
-  for (const auto& [key, path] :
-       {std::pair{"tracker.shape_model", tr.shape_model_path}, {"tracker.pose_model", tr.pose_model_path}}) {
+  for (const auto& [key, path] : {std::pair{"tracker.shape_model", tr.shape_model_path},
+                                  {"tracker.pose_model", tr.pose_model_path}}) {
     if (path.empty()) return Error{key_error(origin, key, "must not be empty")};
     if (!fs::exists(path)) return Error{key_error(origin, key, path + ": no such file")};
   }

@@ -7,8 +7,12 @@ namespace {
 
 // Two decimals in pixels and degrees are far below the tracker's noise and
 // keep lines short.
-double round2(double v) { return std::round(v * 100.0) / 100.0; }
-double round3(double v) { return std::round(v * 1000.0) / 1000.0; }
+double round2(double v) {
+  return std::round(v * 100.0) / 100.0;
+}
+double round3(double v) {
+  return std::round(v * 1000.0) / 1000.0;
+}
 
 }  // namespace
 

@@ -45,8 +45,9 @@ int main(int argc, char** argv) {
   std::string replay_size = "640x480";
   auto* replay_cmd = app.add_subcommand("replay", "Run the pipeline on a recorded video");
   replay_cmd->add_option("input", replay.input, "Video file")->required();
-  replay_cmd->add_option("--output,-o", replay.outputs,
-                         "Output URL: out.mp4, out.mkv, rtp://HOST:PORT, v4l2:/dev/videoN")
+  replay_cmd
+      ->add_option("--output,-o", replay.outputs,
+                   "Output URL: out.mp4, out.mkv, rtp://HOST:PORT, v4l2:/dev/videoN")
       ->required();
   replay_cmd->add_option("--sdp", replay.sdp_path, "SDP file for an rtp:// output");
   replay_cmd->add_flag("--realtime", replay.realtime, "Pace the input at the file's own rate");
@@ -77,7 +78,8 @@ int main(int argc, char** argv) {
   auto* bench_cmd =
       app.add_subcommand("bench", "Per-stage and end-to-end timings on a recorded video");
   bench_cmd->add_option("input", bench.input, "Video file")->required();
-  bench_cmd->add_option("--cores", bench.cores, "Measure on this many cores only (default: 1, then 2)")
+  bench_cmd
+      ->add_option("--cores", bench.cores, "Measure on this many cores only (default: 1, then 2)")
       ->check(CLI::Range(0, 64));
 
   auto* train_cmd = app.add_subcommand("train", "Fit a model from data");

@@ -1,11 +1,11 @@
 #include "daemon/pipeline.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <chrono>
 #include <cmath>
-#include <thread>
-
 #include <opencv2/imgproc.hpp>
-#include <spdlog/spdlog.h>
+#include <thread>
 
 #include "daemon/latest_slot.hpp"
 
@@ -45,7 +45,10 @@ void capture_loop(std::unique_ptr<io::FrameSource> source, const SourceOpener& r
   // see one continuous clock.
   std::int64_t time_offset_us = 0;
   std::int64_t last_time_us = 0;
-  std::uint64_t sequence = 0;
+  // Likewise sequences: a source's own numbers (gaps mark frames it
+  // dropped), shifted past the previous source's last frame.
+  std::uint64_t sequence_offset = 0;
+  std::uint64_t next_sequence = 0;
   double frame_interval_s = source->info().fps > 0 ? 1.0 / source->info().fps : 1.0 / 30;
   std::uint64_t no_buffer_before = 0;
 
@@ -57,7 +60,8 @@ void capture_loop(std::unique_ptr<io::FrameSource> source, const SourceOpener& r
     if (read.ok() && read.value().has_value()) {
       io::Frame frame = std::move(*read.value());
       frame.capture_time_us += time_offset_us;
-      frame.sequence = sequence++;
+      frame.sequence += sequence_offset;
+      next_sequence = frame.sequence + 1;
       last_time_us = frame.capture_time_us;
       ++result.captured;
       frames.publish(std::move(frame));
@@ -99,6 +103,7 @@ void capture_loop(std::unique_ptr<io::FrameSource> source, const SourceOpener& r
     pool = make_pool(source->info());
     no_buffer_before = 0;
     time_offset_us = last_time_us + static_cast<std::int64_t>(frame_interval_s * 1e6);
+    sequence_offset = next_sequence;
     frame_interval_s = source->info().fps > 0 ? 1.0 / source->info().fps : frame_interval_s;
   }
   if (source) result.no_buffer += source->dropped_no_buffer() - no_buffer_before;
@@ -173,8 +178,8 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
 
   avatar::Mapper mapper(options.mapper);
   const double period_s = 1.0 / options.output_fps;
-  const auto period = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(period_s));
+  const auto period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period_s));
   std::vector<bool> sink_failing(parts.sinks.size(), false);
 
   tracker::FaceState current;  // not tracked until the first state arrives
@@ -203,8 +208,8 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
       if (control.stop.load()) break;
       while (auto state = states.try_take()) current = *state;
       if (states.closed_and_empty() && end.ended.load() && !options.keep_alive) {
-        const auto elapsed_us = std::chrono::duration_cast<std::chrono::microseconds>(
-                                    Clock::now() - start).count();
+        const auto elapsed_us =
+            std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - start).count();
         if (elapsed_us >= end.end_time_us.load()) break;
       }
       tick_deadline += period;

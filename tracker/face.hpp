@@ -4,9 +4,8 @@
 
 #include <array>
 #include <cstdint>
-#include <vector>
-
 #include <opencv2/core/types.hpp>
+#include <vector>
 
 namespace toonface::tracker {
 
@@ -27,10 +26,10 @@ struct HeadPose {
 // Local expression measures, E = E_mouth + E_eye_l + E_eye_r in the paper.
 // "left"/"right" are as seen in the image.
 struct Expression {
-  double smile = 0;           // 0 (neutral) .. 100 (laugh)
-  double eye_open_left = 1;   // 0 closed .. 1 open
+  double smile = 0;          // 0 (neutral) .. 100 (laugh)
+  double eye_open_left = 1;  // 0 closed .. 1 open
   double eye_open_right = 1;
-  double mouth_open = 0;      // 0 closed .. 1 wide open
+  double mouth_open = 0;  // 0 closed .. 1 wide open
 };
 
 struct Face {

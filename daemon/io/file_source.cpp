@@ -135,6 +135,14 @@ class FileSource final : public FrameSource {
     while (true) {
       int rc = avcodec_receive_frame(decoder_.get(), frame_.get());
       if (rc == 0) {
+        // The decoder concealed damage in this picture: a replay must not
+        // pass a broken file off as good (a cut file often reads to a
+        // "clean" end otherwise).
+        if (frame_->decode_error_flags != 0 || (frame_->flags & AV_FRAME_FLAG_CORRUPT) != 0) {
+          av_frame_unref(frame_.get());
+          return fail("frame " + std::to_string(next_sequence_) +
+                      " is damaged (the file is truncated or corrupt)");
+        }
         consecutive_errors_ = 0;
         return true;
       }

@@ -1,8 +1,8 @@
 #include "common/result.hpp"
 
-#include <memory>
-
 #include <gtest/gtest.h>
+
+#include <memory>
 
 namespace toonface {
 namespace {

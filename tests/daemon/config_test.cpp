@@ -12,10 +12,12 @@ std::string valid_toml(const std::string& extra_output = "") {
 source = "clip.mp4"
 [output]
 targets = ["out.mp4"]
-)" + extra_output + R"(
+)" + extra_output +
+         R"(
 [tracker]
 shape_model = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat"
-pose_model = ")" + std::string(TOONFACE_SOURCE_DIR) + R"(/models/pose_geometric.json"
+pose_model = ")" +
+         std::string(TOONFACE_SOURCE_DIR) + R"(/models/pose_geometric.json"
 )";
 }
 
@@ -68,7 +70,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{valid_toml("fps = 0"), "output.fps"},
         BadCase{valid_toml("framerate = 30"), "output.framerate: unknown key"},
         BadCase{valid_toml("v4l2_format = \"rgb\""), "output.v4l2_format"},
-        BadCase{valid_toml("targets = []"), "output.targets"},
+        BadCase{"[input]\nsource = \"a.mp4\"\n[output]\ntargets = []\n", "output.targets"},
         BadCase{R"([input]
 source = "a.mp4"
 [output]
@@ -85,7 +87,10 @@ targets = ["o.mp4"]
 [tracker]
 pose_model = "/nonexistent/pose.json"
 )",
-                "tracker.pose_model: /nonexistent/pose.json: no such file"}));
+                "tracker.pose_model: /nonexistent/pose.json: no such file"}),
+    [](const ::testing::TestParamInfo<BadCase>& info) {
+      return "case" + std::to_string(info.index);
+    });
 
 TEST(Config, MissingFileIsAnError) {
   auto loaded = load_config("/nonexistent/toonface.toml");

@@ -20,8 +20,8 @@ void expect_one_line_error(const CommandResult& r, int expected_exit, const std:
 TEST(BadInput, MissingInputFile) {
   TempDir dir;
   const auto missing = dir / "no-such-clip.wmv";
-  const auto r = run(toonface_exe() + " replay " + missing + " --output " + (dir / "o.mp4"),
-                     dir.path());
+  const auto r =
+      run(toonface_exe() + " replay " + missing + " --output " + (dir / "o.mp4"), dir.path());
   expect_one_line_error(r, 1, missing);
 }
 
@@ -31,9 +31,11 @@ TEST(BadInput, TruncatedClip) {
   const auto cut = dir / "video14-cut.wmv";
   {
     const std::string bytes = read_file(clip);
-    std::ofstream(cut, std::ios::binary).write(bytes.data(), static_cast<long>(bytes.size() * 4 / 10));
+    std::ofstream(cut, std::ios::binary)
+        .write(bytes.data(), static_cast<long>(bytes.size() * 4 / 10));
   }
-  const auto r = run(toonface_exe() + " replay " + cut + " --output " + (dir / "o.mp4"), dir.path());
+  const auto r =
+      run(toonface_exe() + " replay " + cut + " --output " + (dir / "o.mp4"), dir.path());
   expect_one_line_error(r, 1, cut);
 }
 
@@ -41,15 +43,16 @@ TEST(BadInput, GarbageFile) {
   TempDir dir;
   const auto junk = dir / "junk.mp4";
   std::ofstream(junk) << std::string(5000, 'x');
-  const auto r = run(toonface_exe() + " replay " + junk + " --output " + (dir / "o.mp4"), dir.path());
+  const auto r =
+      run(toonface_exe() + " replay " + junk + " --output " + (dir / "o.mp4"), dir.path());
   expect_one_line_error(r, 1, junk);
 }
 
 TEST(BadInput, UnknownOutputScheme) {
   TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
   TempDir dir;
-  const auto r = run(toonface_exe() + " replay " + shell_quote(clip) + " --output ftp://host/x",
-                     dir.path());
+  const auto r =
+      run(toonface_exe() + " replay " + shell_quote(clip) + " --output ftp://host/x", dir.path());
   expect_one_line_error(r, 1, "ftp://host/x");
 }
 
@@ -57,8 +60,9 @@ TEST(BadInput, V4l2OutputThatIsNotACharacterDeviceIsRefusedAndNotCreated) {
   TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
   TempDir dir;
   const auto fake_device = dir / "video42";
-  const auto r = run(toonface_exe() + " replay " + shell_quote(clip) + " --output v4l2:" + fake_device,
-                     dir.path());
+  const auto r =
+      run(toonface_exe() + " replay " + shell_quote(clip) + " --output v4l2:" + fake_device,
+          dir.path());
   expect_one_line_error(r, 1, fake_device);
   EXPECT_FALSE(std::filesystem::exists(fake_device));
 }
@@ -66,8 +70,9 @@ TEST(BadInput, V4l2OutputThatIsNotACharacterDeviceIsRefusedAndNotCreated) {
 TEST(BadInput, RtpWithoutSdpIsAUsageError) {
   TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
   TempDir dir;
-  const auto r = run(toonface_exe() + " replay " + shell_quote(clip) + " --output rtp://127.0.0.1:25010",
-                     dir.path());
+  const auto r =
+      run(toonface_exe() + " replay " + shell_quote(clip) + " --output rtp://127.0.0.1:25010",
+          dir.path());
   expect_one_line_error(r, 2, "output.sdp");
 }
 
@@ -104,7 +109,8 @@ TEST(BadInput, UnreadableImageInTrackImage) {
 
 TEST(BadInput, BadRenderParameter) {
   TempDir dir;
-  const auto r = run(toonface_exe() + " render --param wobble=3 --out " + (dir / "x.png"), dir.path());
+  const auto r =
+      run(toonface_exe() + " render --param wobble=3 --out " + (dir / "x.png"), dir.path());
   expect_one_line_error(r, 2, "wobble");
 }
 

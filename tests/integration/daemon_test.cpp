@@ -8,8 +8,8 @@ namespace toonface::testing {
 namespace {
 
 std::string config_text(const std::string& clip, const std::string& out, const std::string& extra) {
-  return "[input]\nsource = \"" + clip + "\"\nrealtime = true\nloop = true\n[output]\ntargets = [\"" +
-         out + "\"]\n" + extra;
+  return "[input]\nsource = \"" + clip +
+         "\"\nrealtime = true\nloop = true\n[output]\ntargets = [\"" + out + "\"]\n" + extra;
 }
 
 TEST(Daemon, SigtermFinalizesTheFileAndSighupReloadsOrRefuses) {
@@ -64,8 +64,9 @@ TEST(Daemon, JournaldGetsSyslogPriorities) {
   EXPECT_EQ(r.exit_code, 0) << r.err;
   const auto lines = lines_of(r.err);
   ASSERT_FALSE(lines.empty());
-  for (const auto& line : lines) EXPECT_TRUE(line.rfind("<6>", 0) == 0 || line.rfind("<4>", 0) == 0 ||
-                                             line.rfind("<3>", 0) == 0) << line;
+  for (const auto& line : lines)
+    EXPECT_TRUE(line.rfind("<6>", 0) == 0 || line.rfind("<4>", 0) == 0 || line.rfind("<3>", 0) == 0)
+        << line;
 }
 
 }  // namespace

@@ -1,11 +1,10 @@
 #pragma once
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "tests/support/process.hpp"
 
@@ -22,10 +21,12 @@ struct VideoProbe {
 
 // ffprobe's view of the first video stream (counting the frames).
 inline std::optional<VideoProbe> probe(const std::string& path, const std::filesystem::path& dir) {
-  const auto r = run("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
-                     "stream=codec_name,width,height,r_frame_rate,nb_read_frames:format=duration "
-                     "-of json " + shell_quote(path),
-                     dir, "ffprobe");
+  const auto r =
+      run("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+          "stream=codec_name,width,height,r_frame_rate,nb_read_frames:format=duration "
+          "-of json " +
+              shell_quote(path),
+          dir, "ffprobe");
   if (r.exit_code != 0) return std::nullopt;
   const auto j = nlohmann::json::parse(r.out, nullptr, false);
   if (j.is_discarded() || j["streams"].empty()) return std::nullopt;

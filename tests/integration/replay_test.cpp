@@ -77,6 +77,7 @@ TEST(Replay, RtpStreamIsDecodedByARealFfmpegStartedAtTheSameTime) {
 TEST(TrackVideo, Video14IsTrackedAndItsYawFollowsTheClmReference) {
   TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
   TOONFACE_REQUIRE_DATA(reference, "video/webcam/clm_reference/video14_pose.txt");
+  TOONFACE_REQUIRE_DATA(reference_points, "video/webcam/clm_reference/video14_fp.txt");
   TempDir dir;
   const auto r = run(toonface_exe() + " track-video " + shell_quote(clip), dir.path(), "track");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -100,9 +101,25 @@ TEST(TrackVideo, Video14IsTrackedAndItsYawFollowsTheClmReference) {
   }
   EXPECT_GE(tracked_count, static_cast<int>(std::ceil(0.95 * 171))) << tracked_count << " of 171";
 
-  // CLM reference: frame t Tx Ty Tz Rx Ry Rz, Ry = yaw in radians. CLM's
-  // yaw is positive when the face turns toward the image's right, ours
-  // toward the image's left, so the reference is negated.
+  // The reference is another tracker, not ground truth: during the fast
+  // turn of frames 68-80 its own success flag (video14_fp.txt, column 2) is
+  // 0, and our fit there is as unreliable. Compare where the reference
+  // trusts itself, one frame clear of its failures (its flag is set from
+  // the previous frame's fit, so it lags a frame at each edge).
+  std::vector<bool> reference_ok(ours.size(), true);
+  {
+    std::istringstream points(read_file(reference_points));
+    for (std::string line; std::getline(points, line);) {
+      std::istringstream fields(line);
+      double frame, success;
+      if (!(fields >> frame >> success) || success != 0) continue;
+      const auto i = static_cast<std::size_t>(frame) - 1;
+      for (std::size_t k = i == 0 ? 0 : i - 1; k <= i + 1 && k < ours.size(); ++k)
+        reference_ok[k] = false;
+    }
+  }
+  // CLM reference: frame t Tx Ty Tz Rx Ry Rz, Ry = yaw in radians, with the
+  // same sign as ours (positive toward the image's left).
   std::vector<double> a, b;
   std::istringstream in(read_file(reference));
   for (std::string line; std::getline(in, line);) {
@@ -110,9 +127,9 @@ TEST(TrackVideo, Video14IsTrackedAndItsYawFollowsTheClmReference) {
     double frame, t, one, tx, ty, tz, rx, ry, rz;
     if (!(fields >> frame >> t >> one >> tx >> ty >> tz >> rx >> ry >> rz)) continue;
     const auto i = static_cast<std::size_t>(frame) - 1;
-    if (i < ours.size() && tracked[i]) {
+    if (i < ours.size() && tracked[i] && reference_ok[i]) {
       a.push_back(ours[i]);
-      b.push_back(-ry * 180.0 / M_PI);
+      b.push_back(ry * 180.0 / M_PI);
     }
   }
   ASSERT_GT(a.size(), 150u);

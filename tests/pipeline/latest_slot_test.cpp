@@ -1,8 +1,8 @@
 #include "daemon/latest_slot.hpp"
 
-#include <thread>
-
 #include <gtest/gtest.h>
+
+#include <thread>
 
 namespace toonface::daemon {
 namespace {

@@ -1,10 +1,10 @@
 // The pipeline's threading and timing, with fake stages.
 #include "daemon/pipeline.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cstring>
 #include <thread>
-
-#include <gtest/gtest.h>
 
 namespace toonface::daemon {
 namespace {
@@ -58,12 +58,19 @@ class FakeSource : public io::FrameSource {
 // equals the sequence number so ticks can be matched to frames.
 class FakeTracker : public tracker::FaceTracker {
  public:
-  FakeTracker(int lost_from, int lost_to, int delay_ms = 0)
-      : lost_from_(lost_from), lost_to_(lost_to), delay_ms_(delay_ms) {}
+  FakeTracker(int lost_from, int lost_to, int delay_ms = 0, bool check_pixels = true)
+      : lost_from_(lost_from),
+        lost_to_(lost_to),
+        delay_ms_(delay_ms),
+        check_pixels_(check_pixels) {}
   std::vector<tracker::Face> find_faces(const cv::Mat&, bool) override { return {}; }
   tracker::FaceState track(const cv::Mat& gray, std::int64_t t_us, std::uint64_t seq) override {
     if (delay_ms_ > 0) std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms_));
-    EXPECT_EQ(gray.at<unsigned char>(0, 0), static_cast<unsigned char>(seq & 0xff));
+    // The frame reached the tracker intact (the pixels are the source's
+    // frame number; a reopened source starts again, so only one source).
+    if (check_pixels_) {
+      EXPECT_EQ(gray.at<unsigned char>(0, 0), static_cast<unsigned char>(seq & 0xff));
+    }
     tracker::FaceState s;
     s.capture_time_us = t_us;
     s.frame_sequence = seq;
@@ -76,6 +83,7 @@ class FakeTracker : public tracker::FaceTracker {
 
  private:
   int lost_from_, lost_to_, delay_ms_;
+  bool check_pixels_;
 };
 
 class FakeRenderer : public avatar::Renderer {
@@ -123,10 +131,8 @@ TEST(Pipeline, ReplayAsFastAsPossibleDoublesA15FpsSourceAt30Fps) {
   PipelineOptions options;
   options.pacing = Pacing::kAsFastAsPossible;
   const auto report = run_pipeline(
-      fake_parts(std::make_unique<FakeSource>(30, 15), std::make_unique<FakeTracker>(99, 99),
-                 &pts),
-      options, control,
-      [&](std::uint64_t, const avatar::RigParams&, const tracker::FaceState& s) {
+      fake_parts(std::make_unique<FakeSource>(30, 15), std::make_unique<FakeTracker>(99, 99), &pts),
+      options, control, [&](std::uint64_t, const avatar::RigParams&, const tracker::FaceState& s) {
         tick_frame.push_back(s.frame_sequence);
       });
   EXPECT_EQ(report.frames_captured, 30u);
@@ -152,9 +158,8 @@ TEST(Pipeline, LostFaceEasesToNeutralAndBack) {
   // Yaw is the frame number mod 30; lost for frames 60..89 (2 s).
   auto tracker = std::make_unique<FakeTracker>(60, 90);
   std::vector<avatar::RigParams> params;
-  run_pipeline(fake_parts(std::make_unique<FakeSource>(150, 30), std::move(tracker), &pts),
-               options, control,
-               [&](std::uint64_t, const avatar::RigParams& p, const tracker::FaceState&) {
+  run_pipeline(fake_parts(std::make_unique<FakeSource>(150, 30), std::move(tracker), &pts), options,
+               control, [&](std::uint64_t, const avatar::RigParams& p, const tracker::FaceState&) {
                  params.push_back(p);
                });
   ASSERT_EQ(params.size(), 150u);
@@ -173,10 +178,9 @@ TEST(Pipeline, ReplayEndsWithTheSourceError) {
   PipelineControl control;
   PipelineOptions options;
   options.pacing = Pacing::kAsFastAsPossible;
-  const auto report = run_pipeline(
-      fake_parts(std::make_unique<FakeSource>(30, 15, 10), std::make_unique<FakeTracker>(99, 99),
-                 &pts),
-      options, control);
+  const auto report = run_pipeline(fake_parts(std::make_unique<FakeSource>(30, 15, 10),
+                                              std::make_unique<FakeTracker>(99, 99), &pts),
+                                   options, control);
   ASSERT_TRUE(report.source_error.has_value());
   EXPECT_EQ(report.source_error->message, "fake: device gone");
   EXPECT_EQ(report.frames_captured, 10u);
@@ -190,7 +194,7 @@ TEST(Pipeline, KeepAliveReopensALostSourceAndKeepsRendering) {
   options.keep_alive = true;
   options.reopen_interval_ms = 20;
   auto parts = fake_parts(std::make_unique<FakeSource>(1000, 30, 5),
-                          std::make_unique<FakeTracker>(99, 99), &pts);
+                          std::make_unique<FakeTracker>(99, 99, 0, false), &pts);
   std::atomic<int> reopens{0};
   parts.reopen = [&]() -> Result<std::unique_ptr<io::FrameSource>> {
     ++reopens;
@@ -215,10 +219,9 @@ TEST(Pipeline, ASlowTrackerDropsFramesInsteadOfStallingCapture) {
   PipelineOptions options;
   options.pacing = Pacing::kRealtime;
   // 300 frames delivered as fast as the source can; the tracker needs 20 ms each.
-  const auto report = run_pipeline(
-      fake_parts(std::make_unique<FakeSource>(300, 1000), std::make_unique<FakeTracker>(999, 999, 20),
-                 &pts),
-      options, control);
+  const auto report = run_pipeline(fake_parts(std::make_unique<FakeSource>(300, 1000),
+                                              std::make_unique<FakeTracker>(999, 999, 20), &pts),
+                                   options, control);
   EXPECT_EQ(report.frames_captured, 300u);
   EXPECT_LT(report.frames_analysed, report.frames_captured);
   EXPECT_GT(report.frames_dropped_slot + report.frames_dropped_no_buffer, 0u);

@@ -3,17 +3,16 @@
 // fails the test with a clear message when the data is missing.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <string>
 
-#include <gtest/gtest.h>
-
 namespace toonface::testing {
 
 inline std::filesystem::path data_dir() {
-  if (const char* env = std::getenv("TOONFACE_DATA"); env != nullptr && *env != '\0')
-    return env;
+  if (const char* env = std::getenv("TOONFACE_DATA"); env != nullptr && *env != '\0') return env;
   return TOONFACE_DEFAULT_DATA_DIR;
 }
 
@@ -28,11 +27,15 @@ inline std::string data_path(const std::string& relative) {
   return path.string();
 }
 
-#define TOONFACE_REQUIRE_DATA(var, relative)               \
+#define TOONFACE_REQUIRE_DATA(var, relative)                        \
   const std::string var = ::toonface::testing::data_path(relative); \
   if (var.empty()) return
 
-inline std::filesystem::path source_dir() { return TOONFACE_SOURCE_DIR; }
-inline std::filesystem::path binary_dir() { return TOONFACE_BINARY_DIR; }
+inline std::filesystem::path source_dir() {
+  return TOONFACE_SOURCE_DIR;
+}
+inline std::filesystem::path binary_dir() {
+  return TOONFACE_BINARY_DIR;
+}
 
 }  // namespace toonface::testing

@@ -19,8 +19,8 @@ extern char** environ;
 namespace toonface::testing {
 
 struct CommandResult {
-  int exit_code = -1;     // -1 when killed by a signal
-  int term_signal = 0;    // the signal, when killed
+  int exit_code = -1;   // -1 when killed by a signal
+  int term_signal = 0;  // the signal, when killed
   std::string out;
   std::string err;
 };
@@ -49,7 +49,8 @@ inline std::string shell_quote(const std::string& s) {
 class TempDir {
  public:
   TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "toonface-test-XXXXXX").string();
+    std::string pattern =
+        (std::filesystem::temp_directory_path() / "toonface-test-XXXXXX").string();
     path_ = mkdtemp(pattern.data());
   }
   ~TempDir() { std::filesystem::remove_all(path_); }
@@ -130,7 +131,9 @@ inline CommandResult run(const std::string& command, const std::filesystem::path
   return p.wait(timeout);
 }
 
-inline std::string toonface_exe() { return TOONFACE_EXE; }
+inline std::string toonface_exe() {
+  return TOONFACE_EXE;
+}
 
 inline bool wait_for_file(const std::filesystem::path& path, std::chrono::milliseconds timeout) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
