@@ -192,8 +192,12 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
   };
   if (options.pacing == Pacing::kAsFastAsPossible) next_state_blocking();
 
-  auto tick_deadline = Clock::now();
-  for (std::uint64_t tick = 0;; ++tick) {
+  // Realtime: tick k is due at loop_start + k * period. A loop that falls
+  // behind skips the ticks it missed rather than bursting, so output
+  // timestamps keep following the clock (the gap shows as a dropped frame).
+  const auto loop_start = Clock::now();
+  std::uint64_t ticks_advanced = 1;  // since the previous tick, for the mapper
+  for (std::uint64_t tick = 0;; tick += ticks_advanced) {
     const auto tick_time_us = static_cast<std::int64_t>(
         std::llround(static_cast<double>(tick) * 1e6 / options.output_fps));
     if (options.pacing == Pacing::kAsFastAsPossible) {
@@ -204,21 +208,12 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
       if (states_done && tick_time_us >= end.end_time_us.load()) break;
       if (control.stop.load()) break;
     } else {
-      std::this_thread::sleep_until(tick_deadline);
+      std::this_thread::sleep_until(loop_start + static_cast<std::int64_t>(tick) * period);
       if (control.stop.load()) break;
       while (auto state = states.try_take()) current = *state;
-      if (states.closed_and_empty() && end.ended.load() && !options.keep_alive) {
-        const auto elapsed_us =
-            std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - start).count();
-        if (elapsed_us >= end.end_time_us.load()) break;
-      }
-      tick_deadline += period;
-      const auto now = Clock::now();
-      if (now > tick_deadline) {
-        // Fell more than a tick behind: drop the backlog rather than burst.
-        ++report.late_ticks;
-        tick_deadline = now;
-      }
+      if (states.closed_and_empty() && end.ended.load() && !options.keep_alive &&
+          tick_time_us >= end.end_time_us.load())
+        break;
     }
 
     {
@@ -228,7 +223,8 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
         control.pending_mapper.reset();
       }
     }
-    const avatar::RigParams params = mapper.update(performance_of(current), period_s);
+    const avatar::RigParams params =
+        mapper.update(performance_of(current), period_s * static_cast<double>(ticks_advanced));
     ImageView image;
     {
       ScopedTimer timer(&report.render);
@@ -249,6 +245,15 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
     }
     ++report.frames_rendered;
     if (observer) observer(tick, params, current);
+
+    ticks_advanced = 1;
+    if (options.pacing == Pacing::kRealtime) {
+      const auto due = static_cast<std::uint64_t>((Clock::now() - loop_start) / period);
+      if (due > tick + 1) {
+        ticks_advanced = due - tick;
+        report.late_ticks += ticks_advanced - 1;
+      }
+    }
   }
 
   control.stop = true;

@@ -68,7 +68,7 @@ struct PipelineReport {
   std::uint64_t frames_analysed = 0;
   std::uint64_t frames_tracked = 0;
   std::uint64_t frames_rendered = 0;
-  std::uint64_t late_ticks = 0;  // realtime: ticks that started after their slot
+  std::uint64_t late_ticks = 0;  // realtime: output slots skipped because the loop fell behind
   std::uint64_t sink_errors = 0;
   std::uint64_t source_losses = 0;
   double wall_s = 0;

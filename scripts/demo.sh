@@ -19,7 +19,7 @@ build/daemon/toonface replay "$clip" --realtime \
   --output out/avatar.mp4 --output rtp://127.0.0.1:5004 --sdp out/stream.sdp &
 sender=$!
 for _ in $(seq 100); do [ -s out/stream.sdp ] && break; sleep 0.1; done
-ffmpeg -nostdin -loglevel error -protocol_whitelist file,udp,rtp -i out/stream.sdp \
+ffmpeg -nostdin -loglevel fatal -protocol_whitelist file,udp,rtp -i out/stream.sdp \
   -c copy out/rtp_received.mkv &
 receiver=$!
 wait "$sender"
