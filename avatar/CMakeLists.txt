@@ -2,4 +2,6 @@ file(GLOB AVATAR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(toonface_avatar STATIC ${AVATAR_SOURCES})
 # libOSMesa exports the GL entry points itself, so no separate libGL.
 target_link_libraries(toonface_avatar PUBLIC toonface_common PRIVATE PkgConfig::OSMESA
-                      spdlog::spdlog)
+                      spdlog::spdlog nlohmann_json::nlohmann_json)
+target_compile_definitions(toonface_avatar PRIVATE
+  TOONFACE_RIGS_DIR="${PROJECT_SOURCE_DIR}/models/rigs")

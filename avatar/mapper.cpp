@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "common/check.hpp"
 
@@ -12,16 +13,11 @@ double lerp(double a, double b, double t) {
   return a + (b - a) * t;
 }
 
-RigParams target_of(const Performance& p, const MapperSettings& s) {
-  RigParams r;
-  r.yaw_deg = std::clamp(p.yaw_deg, -s.max_yaw_deg, s.max_yaw_deg);
-  r.pitch_deg = std::clamp(p.pitch_deg, -s.max_pitch_deg, s.max_pitch_deg);
-  r.roll_deg = std::clamp(p.roll_deg, -s.max_roll_deg, s.max_roll_deg);
-  r.smile = std::clamp(p.smile / 100.0, 0.0, 1.0);
-  r.eye_open_left = std::clamp(p.eye_open_left, 0.0, 1.0);
-  r.eye_open_right = std::clamp(p.eye_open_right, 0.0, 1.0);
-  r.mouth_open = std::clamp(p.mouth_open, 0.0, 1.0);
-  return r;
+double apply(const ChannelMap& m, double x, double scale) {
+  const double magnitude = std::max(0.0, std::abs(x) - m.dead_zone) * m.gain;
+  double y = magnitude;
+  if (m.curve != 1 && scale > 0) y = scale * std::pow(std::min(magnitude / scale, 4.0), m.curve);
+  return std::clamp(std::copysign(y, x), m.min, m.max);
 }
 
 // Fraction of the remaining distance covered in dt by a first-order lag.
@@ -33,7 +29,7 @@ double follow_fraction(double dt_s, double tau_s) {
 }  // namespace
 
 RigParams blend(const RigParams& a, const RigParams& b, double t) {
-  RigParams r;
+  RigParams r = b;  // free parameters come from b
   r.yaw_deg = lerp(a.yaw_deg, b.yaw_deg, t);
   r.pitch_deg = lerp(a.pitch_deg, b.pitch_deg, t);
   r.roll_deg = lerp(a.roll_deg, b.roll_deg, t);
@@ -42,16 +38,104 @@ RigParams blend(const RigParams& a, const RigParams& b, double t) {
   r.brow_left = lerp(a.brow_left, b.brow_left, t);
   r.brow_right = lerp(a.brow_right, b.brow_right, t);
   r.mouth_open = lerp(a.mouth_open, b.mouth_open, t);
+  r.mouth_wide = lerp(a.mouth_wide, b.mouth_wide, t);
   r.smile = lerp(a.smile, b.smile, t);
+  r.gaze_x = lerp(a.gaze_x, b.gaze_x, t);
+  r.gaze_y = lerp(a.gaze_y, b.gaze_y, t);
+  r.breath = lerp(a.breath, b.breath, t);
   return r;
+}
+
+void Mapper::recalibrate() {
+  calibration_ = Calibration{};
+}
+
+void Mapper::calibrate(const Performance& p, double dt_s) {
+  Calibration& c = calibration_;
+  if (c.done || settings_.calibrate_s <= 0) return;
+  ++c.samples;
+  const double w = 1.0 / c.samples;  // running means
+  c.yaw += (p.yaw_deg - c.yaw) * w;
+  c.pitch += (p.pitch_deg - c.pitch) * w;
+  c.roll += (p.roll_deg - c.roll) * w;
+  c.smile += (p.smile - c.smile) * w;
+  c.eye_open += (0.5 * (p.eye_open_left + p.eye_open_right) - c.eye_open) * w;
+  c.brow += (0.5 * (p.brow_left + p.brow_right) - c.brow) * w;
+  c.mouth_open += (p.mouth_open - c.mouth_open) * w;
+  c.seconds += dt_s;
+  if (c.seconds >= settings_.calibrate_s) c.done = true;
+}
+
+RigParams Mapper::target_of(const Performance& p) const {
+  const MapperSettings& s = settings_;
+  // Until calibrated, the tracker's own zero is neutral.
+  const bool cal = calibration_.done;
+  const Calibration& c = calibration_;
+  RigParams r;
+  r.yaw_deg = std::clamp(apply(s.yaw, p.yaw_deg - (cal ? c.yaw : 0), s.max_yaw_deg), -s.max_yaw_deg,
+                         s.max_yaw_deg);
+  r.pitch_deg = std::clamp(apply(s.pitch, p.pitch_deg - (cal ? c.pitch : 0), s.max_pitch_deg),
+                           -s.max_pitch_deg, s.max_pitch_deg);
+  r.roll_deg = std::clamp(apply(s.roll, p.roll_deg - (cal ? c.roll : 0), s.max_roll_deg),
+                          -s.max_roll_deg, s.max_roll_deg);
+  r.smile = std::clamp(apply(s.smile, (p.smile - (cal ? c.smile : 0)) / 100.0, 1.0), 0.0, 1.0);
+  // Eyes: the neutral opening reads as fully open; the channel maps the
+  // closing (1 - open) so a dead zone ignores small squints.
+  const double eye_scale = cal && c.eye_open > 0.05 ? 1.0 / c.eye_open : 1.0;
+  auto eye = [&](double v) {
+    if (!p.eyes_trusted) return 1.0;
+    const double closing = 1.0 - std::min(1.0, v * eye_scale);
+    return std::clamp(1.0 - apply(s.eye_open, closing, 1.0), 0.0, 1.0);
+  };
+  r.eye_open_left = eye(p.eye_open_left);
+  r.eye_open_right = eye(p.eye_open_right);
+  r.brow_left = std::clamp(apply(s.brow, p.brow_left - (cal ? c.brow : 0), 1.0), 0.0, 1.0);
+  r.brow_right = std::clamp(apply(s.brow, p.brow_right - (cal ? c.brow : 0), 1.0), 0.0, 1.0);
+  r.mouth_open =
+      std::clamp(apply(s.mouth_open, p.mouth_open - (cal ? c.mouth_open : 0), 1.0), 0.0, 1.0);
+  return r;
+}
+
+double Mapper::blink(bool needed, double dt_s) {
+  if (!settings_.auto_blink || !needed) {
+    blink_clock_s_ = 0;
+    return 1.0;
+  }
+  blink_clock_s_ += dt_s;
+  if (blink_clock_s_ >= next_blink_s_ + settings_.blink_s) {
+    blink_clock_s_ -= next_blink_s_ + settings_.blink_s;
+    random_ = random_ * 1664525u + 1013904223u;  // deterministic, for tests and replays
+    next_blink_s_ = settings_.blink_interval_s * (0.5 + (random_ >> 8) / 16777216.0);
+  }
+  const double t = blink_clock_s_ - next_blink_s_;
+  if (t < 0) return 1.0;
+  return 1.0 - std::sin(std::numbers::pi * std::min(1.0, t / settings_.blink_s));
 }
 
 RigParams Mapper::update(const Performance& performance, double dt_s) {
   TOONFACE_CHECK(dt_s >= 0, "Mapper::update needs a non-negative time step");
   if (performance.tracked) {
-    const RigParams target = target_of(performance, settings_);
-    // The first measurement after a loss is taken as is: easing from the
-    // stale pose would swing the head through a pose the user never had.
+    calibrate(performance, dt_s);
+    // Time since the last sample's tick, up to (not including) this one.
+    if (has_target_) since_sample_s_ += dt_s;
+    const bool new_sample = !performance.sample || performance.sample != last_sample_;
+    last_sample_ = performance.sample;
+    if (new_sample) {
+      const RigParams target = target_of(performance);
+      // The first measurement after a loss is taken as is: easing from the
+      // stale pose would swing the head through a pose the user never had.
+      const bool fresh = !has_target_ || presence_ <= 0;
+      // since_sample_s_ counts from the tick the last sample arrived on, so
+      // at 30 fps in and out it is one tick and the sample shows at once.
+      sample_interval_s_ = std::clamp(since_sample_s_, 1.0 / 240, 0.25);
+      from_ = fresh ? target : shown_;
+      to_ = target;
+      since_sample_s_ = 0;
+    }
+    const double progress =
+        settings_.interpolate ? std::min(1.0, (since_sample_s_ + dt_s) / sample_interval_s_) : 1.0;
+    const RigParams target = blend(from_, to_, progress);
+    shown_ = target;
     followed_ = has_target_ && presence_ > 0
                     ? blend(followed_, target, follow_fraction(dt_s, settings_.follow_s))
                     : target;
@@ -59,12 +143,21 @@ RigParams Mapper::update(const Performance& performance, double dt_s) {
     const double rate = settings_.found_ease_s > 0 ? dt_s / settings_.found_ease_s : 1.0;
     presence_ = std::min(1.0, presence_ + rate);
   } else {
+    last_sample_.reset();
     const double rate = settings_.lost_ease_s > 0 ? dt_s / settings_.lost_ease_s : 1.0;
     presence_ = std::max(0.0, presence_ - rate);
   }
   // Smoothstep, so the ease starts and ends gently.
   const double t = presence_ * presence_ * (3 - 2 * presence_);
-  return blend(RigParams{}, followed_, t);
+  RigParams out = blend(RigParams{}, followed_, t);
+  const double lid = blink(!performance.tracked || !performance.eyes_trusted, dt_s);
+  out.eye_open_left = std::min(out.eye_open_left, lid);
+  out.eye_open_right = std::min(out.eye_open_right, lid);
+  if (settings_.breath_period_s > 0) {
+    breath_phase_ = std::fmod(breath_phase_ + dt_s / settings_.breath_period_s, 1.0);
+    out.breath = 0.5 - 0.5 * std::cos(2 * std::numbers::pi * breath_phase_);
+  }
+  return out;
 }
 
 }  // namespace toonface::avatar

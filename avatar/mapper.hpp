@@ -1,10 +1,16 @@
 // From what the tracker measured to what the rig shows.
 //
 // The mapper knows nothing of landmarks: the daemon fills a Performance from
-// the tracker's FaceState. It eases to a neutral pose when the face is lost
-// and back when it returns, and follows the measured values with a short time
-// constant so a 15 fps camera drives a smooth 30 fps avatar.
+// the tracker's FaceState. Per channel: neutral calibration (the first
+// seconds of tracking, or on request), then dead zone, gain, curve and clamp.
+// Between tracked samples it interpolates, so a 15 fps camera drives a
+// smooth 30 fps avatar; it eases to a neutral pose when the face is lost and
+// back when it returns; and it adds idle life: blinks when the eyes are not
+// trusted (or not tracked) and breathing.
 #pragma once
+
+#include <cstdint>
+#include <optional>
 
 #include "avatar/rig_params.hpp"
 
@@ -13,22 +19,49 @@ namespace toonface::avatar {
 // The atomic motion parameters of the paper: pose and local expressions.
 struct Performance {
   bool tracked = false;
+  // Identifies the measurement (e.g. the camera frame number): an update
+  // with the same value as the last one is not a new sample. nullopt: every
+  // update is a new sample.
+  std::optional<std::uint64_t> sample;
   double yaw_deg = 0;
   double pitch_deg = 0;
   double roll_deg = 0;
   double smile = 0;  // 0..100
   double eye_open_left = 1;
   double eye_open_right = 1;
+  bool eyes_trusted = true;  // false e.g. behind glasses: blink automatically
+  double brow_left = 0;
+  double brow_right = 0;
   double mouth_open = 0;
+};
+
+// y = clamp(sign(x) * scale * (gain * max(0, |x| - dead_zone) / scale)^curve)
+// where x is the value minus its calibrated neutral and scale is the
+// channel's full range (max_*_deg for angles, 1 otherwise).
+struct ChannelMap {
+  double gain = 1;
+  double dead_zone = 0;
+  double curve = 1;  // > 1 softens small motions, < 1 exaggerates them
+  double min = -1e9;
+  double max = 1e9;
 };
 
 struct MapperSettings {
   double lost_ease_s = 0.6;   // tracked -> neutral
   double found_ease_s = 0.3;  // neutral -> tracked
-  double follow_s = 0.05;     // first-order lag toward each new measurement
+  double follow_s = 0.05;     // first-order lag toward the interpolated target
   double max_yaw_deg = 40;
   double max_pitch_deg = 30;
   double max_roll_deg = 40;
+  // Seconds of tracking averaged into the neutral face (0: no calibration:
+  // the tracker's zero is neutral).
+  double calibrate_s = 0;
+  ChannelMap yaw, pitch, roll, smile, eye_open, brow, mouth_open;
+  bool interpolate = true;       // between samples (see Mapper)
+  bool auto_blink = true;        // when the eyes are untrusted or not tracked
+  double blink_interval_s = 4;   // mean; each interval is 0.5..1.5 of it
+  double blink_s = 0.16;         // one blink, closed at the middle
+  double breath_period_s = 4.5;  // 0: no breathing
 };
 
 // Not thread-safe: owned by the render loop.
@@ -40,14 +73,38 @@ class Mapper {
   RigParams update(const Performance& performance, double dt_s);
 
   void set_settings(const MapperSettings& settings) { settings_ = settings; }
+  // Starts a new neutral calibration over the next calibrate_s seconds of
+  // tracking.
+  void recalibrate();
+  bool calibrated() const { return calibration_.done; }
   // 0 = fully neutral, 1 = fully following the face.
   double presence() const { return presence_; }
 
  private:
+  struct Calibration {
+    bool done = false;
+    double seconds = 0;
+    double yaw = 0, pitch = 0, roll = 0, smile = 0, eye_open = 0, brow = 0, mouth_open = 0;
+    int samples = 0;
+  };
+  RigParams target_of(const Performance& p) const;
+  void calibrate(const Performance& p, double dt_s);
+  double blink(bool needed, double dt_s);
+
   MapperSettings settings_;
-  RigParams followed_;  // the last tracked target, followed with lag
+  Calibration calibration_;
+  RigParams from_, to_;  // interpolation between the last two samples
+  RigParams shown_;      // the interpolated target at the last update
+  double since_sample_s_ = 0;
+  double sample_interval_s_ = 0;
+  std::optional<std::uint64_t> last_sample_;
+  RigParams followed_;  // the interpolated target, followed with lag
   double presence_ = 0;
   bool has_target_ = false;
+  double blink_clock_s_ = 0;
+  double next_blink_s_ = 2;
+  std::uint32_t random_ = 12345;
+  double breath_phase_ = 0;
 };
 
 // Linear blend of every parameter: a at t = 0, b at t = 1.

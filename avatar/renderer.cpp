@@ -12,7 +12,6 @@
 #include <string>
 #include <vector>
 
-#include "avatar/character.hpp"
 #include "avatar/scene.hpp"
 
 namespace toonface::avatar {
@@ -21,18 +20,26 @@ namespace {
 constexpr const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec2 a_pos_px;
 layout(location = 1) in vec4 a_rgba;
+layout(location = 2) in vec3 a_edge_px;
 uniform vec2 u_px_to_ndc;
 out vec4 v_rgba;
+out vec3 v_edge_px;
 void main() {
   gl_Position = vec4(a_pos_px.x * u_px_to_ndc.x - 1.0, 1.0 - a_pos_px.y * u_px_to_ndc.y, 0.0, 1.0);
   v_rgba = a_rgba;
+  v_edge_px = a_edge_px;
 }
 )";
 
 constexpr const char* kFragmentShader = R"(#version 330 core
 in vec4 v_rgba;
+in vec3 v_edge_px;
 out vec4 o_rgba;
-void main() { o_rgba = v_rgba; }
+void main() {
+  // Box-filtered coverage of each edge, combined as an intersection.
+  vec3 c = clamp(v_edge_px + 0.5, 0.0, 1.0);
+  o_rgba = v_rgba * clamp(c.x + c.y + c.z - 2.0, 0.0, 1.0);
+}
 )";
 
 Result<GLuint> compile(GLenum type, const char* source) {
@@ -50,10 +57,10 @@ Result<GLuint> compile(GLenum type, const char* source) {
 
 class GlRenderer final : public Renderer {
  public:
-  GlRenderer(const RenderSettings& settings, OSMesaContext context)
+  GlRenderer(const RenderSettings& settings, OSMesaContext context, Rig rig)
       : settings_(settings),
         context_(context),
-        scene_(default_character(), settings.width_px, settings.height_px, settings.antialias),
+        scene_(std::move(rig), settings.width_px, settings.height_px, settings.antialias),
         pixels_(static_cast<std::size_t>(settings.width_px) * settings.height_px * 4) {}
 
   ~GlRenderer() override {
@@ -104,6 +111,9 @@ class GlRenderer final : public Renderer {
     glEnableVertexAttribArray(1);
     glVertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(Vertex),
                           reinterpret_cast<const void*>(offsetof(Vertex, rgba)));
+    glEnableVertexAttribArray(2);
+    glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+                          reinterpret_cast<const void*>(offsetof(Vertex, edge_px)));
 
     glViewport(0, 0, settings_.width_px, settings_.height_px);
     glDisable(GL_DEPTH_TEST);
@@ -121,6 +131,7 @@ class GlRenderer final : public Renderer {
   ImageView render(const RigParams& params) override {
     TOONFACE_CHECK(make_current(), "OSMesaMakeCurrent failed on an initialised context");
     const std::span<const Vertex> vertices = scene_.build(params);
+    triangles_ = vertices.size() / 3;
     glClear(GL_COLOR_BUFFER_BIT);
     // Orphaning the buffer each frame avoids waiting on the previous draw.
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size_bytes()), vertices.data(),
@@ -133,6 +144,7 @@ class GlRenderer final : public Renderer {
   }
 
   const std::string& gl_renderer() const override { return gl_renderer_; }
+  std::size_t last_triangle_count() const override { return triangles_; }
 
  private:
   bool make_current() {
@@ -161,11 +173,18 @@ class GlRenderer final : public Renderer {
   GLuint program_ = 0;
   GLuint vao_ = 0;
   GLuint vbo_ = 0;
+  std::size_t triangles_ = 0;
 };
 
 }  // namespace
 
 Result<std::unique_ptr<Renderer>> Renderer::create(const RenderSettings& settings) {
+  auto rig = load_rig(settings.rig_path.empty() ? builtin_rig_path("kid") : settings.rig_path);
+  if (!rig.ok()) return rig.error();
+  return create(settings, std::move(rig).value());
+}
+
+Result<std::unique_ptr<Renderer>> Renderer::create(const RenderSettings& settings, Rig rig) {
   if (settings.width_px < 16 || settings.width_px > 1920 || settings.height_px < 16 ||
       settings.height_px > 1080) {
     return Error{"renderer: size " + std::to_string(settings.width_px) + "x" +
@@ -194,7 +213,7 @@ Result<std::unique_ptr<Renderer>> Renderer::create(const RenderSettings& setting
                          0};
   OSMesaContext context = OSMesaCreateContextAttribs(attribs, nullptr);
   if (context == nullptr) return Error{"OSMesa: cannot create a GL 3.3 core context"};
-  auto renderer = std::make_unique<GlRenderer>(settings, context);
+  auto renderer = std::make_unique<GlRenderer>(settings, context, std::move(rig));
   if (Status status = renderer->init(); !status) return status.error();
   return std::unique_ptr<Renderer>(std::move(renderer));
 }

@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "avatar/rig.hpp"
 #include "avatar/rig_params.hpp"
 #include "common/image.hpp"
 #include "common/result.hpp"
@@ -16,9 +17,10 @@ struct RenderSettings {
   int height_px = 480;  // 16..1080
   // Background RGBA 0..255; alpha 0 gives a transparent background.
   std::array<int, 4> background_rgba = {48, 160, 96, 255};
-  // A 1 px feather on every edge: smooth edges, but about 2x the frame time
-  // at 640x480 (more, thinner triangles for llvmpipe to set up).
+  // Analytic edge coverage in the fragment shader (no extra triangles).
   bool antialias = true;
+  // The rig file; empty: the built-in "kid" (builtin_rig_path()).
+  std::string rig_path;
 };
 
 // Owns an OSMesa context. Not thread-safe: create, render and destroy on the
@@ -27,7 +29,10 @@ class Renderer {
  public:
   // Fails (with a message) when the settings are out of range, OSMesa cannot
   // create a context, or the driver is softpipe rather than llvmpipe.
+  // Also fails when the rig file does not load (the loader's message).
   static Result<std::unique_ptr<Renderer>> create(const RenderSettings& settings);
+  // With a rig already loaded (settings.rig_path is ignored).
+  static Result<std::unique_ptr<Renderer>> create(const RenderSettings& settings, Rig rig);
   virtual ~Renderer() = default;
 
   // Draws one frame. The view is top-down RGBA (kRgba32) and stays valid
@@ -35,6 +40,8 @@ class Renderer {
   virtual ImageView render(const RigParams& params) = 0;
 
   virtual const std::string& gl_renderer() const = 0;  // GL_RENDERER string
+  // Triangles in the last frame (for benchmarks).
+  virtual std::size_t last_triangle_count() const { return 0; }
 };
 
 }  // namespace toonface::avatar

@@ -11,32 +11,10 @@ namespace toonface::avatar {
 namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
-constexpr double kMaxYawDeg = 45;
-constexpr double kMaxPitchDeg = 30;
 // Above this a warp's bend folds the surface over itself.
 constexpr double kMaxBend = 0.45;
 
-double clamp01(double v) {
-  return std::clamp(v, 0.0, 1.0);
-}
-
-// The part's 0..1 value for a side-specific parameter.
-double for_side(Side side, double left, double right) {
-  switch (side) {
-    case Side::kLeft:
-      return left;
-    case Side::kRight:
-      return right;
-    case Side::kNone:
-      return 0.5 * (left + right);
-  }
-  return left;
-}
-
-}  // namespace
-
-struct SceneBuilder::Pose {
-  RigParams params;
+struct Pose {
   double sin_yaw, cos_yaw, sin_pitch, cos_pitch, sin_roll, cos_roll;
 
   Vec3 rotate(Vec3 p) const {
@@ -48,57 +26,119 @@ struct SceneBuilder::Pose {
   }
 };
 
+// Segment and fraction of `v` along ascending keys (held past the ends).
+std::pair<std::size_t, double> locate(std::span<const double> at, double v) {
+  if (at.size() == 1 || v <= at.front()) return {0, 0.0};
+  if (v >= at.back()) return {at.size() - 2, 1.0};
+  std::size_t k = 0;
+  while (k + 2 < at.size() && v >= at[k + 1]) ++k;
+  return {k, (v - at[k]) / (at[k + 1] - at[k])};
+}
+
+double scalar_at(const ScalarKeys& keys, std::span<const double> values) {
+  if (keys.param < 0 || keys.values.size() == 1) return keys.values.front();
+  const auto [k, t] = locate(keys.at, values[keys.param]);
+  return keys.values[k] + (keys.values[k + 1] - keys.values[k]) * t;
+}
+
+// The view key at `angle`, interpolated between its neighbours.
+ViewKey view_at(const std::vector<ViewKey>& keys, double angle, std::size_t vertices) {
+  std::vector<double> at(keys.size());
+  for (std::size_t i = 0; i < keys.size(); ++i) at[i] = keys[i].angle_deg;
+  if (keys.size() == 1) return keys[0];
+  const auto [k, t] = locate(at, angle);
+  const ViewKey& a = keys[k];
+  const ViewKey& b = keys[k + 1];
+  ViewKey out;
+  out.offset = a.offset + (b.offset - a.offset) * t;
+  out.scale = a.scale + (b.scale - a.scale) * t;
+  out.depth = a.depth + (b.depth - a.depth) * t;
+  if (!a.shape.empty() || !b.shape.empty()) {
+    out.shape.assign(vertices, Vec2{});
+    for (std::size_t i = 0; i < vertices; ++i) {
+      const Vec2 sa = a.shape.empty() ? Vec2{} : a.shape[i];
+      const Vec2 sb = b.shape.empty() ? Vec2{} : b.shape[i];
+      out.shape[i] = sa + (sb - sa) * t;
+    }
+  }
+  return out;
+}
+
+bool convex_outline(std::span<const Vec2> pts) {
+  const std::size_t n = pts.size();
+  int sign = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 a = pts[i], b = pts[(i + 1) % n], c = pts[(i + 2) % n];
+    const double cr = (b.x - a.x) * (c.y - b.y) - (b.y - a.y) * (c.x - b.x);
+    if (std::abs(cr) < 1e-9) continue;
+    const int s = cr > 0 ? 1 : -1;
+    if (sign != 0 && s != sign) return false;
+    sign = s;
+  }
+  return true;
+}
+
+}  // namespace
+
 FrameLayout layout_for(int width_px, int height_px) {
   const double scale = std::min(height_px / 3.3, width_px / 3.6);
   return {scale, width_px / 2.0, height_px * 0.47};
 }
 
-SceneBuilder::SceneBuilder(Character character, int width_px, int height_px, bool antialias)
-    : character_(std::move(character)),
-      layout_(layout_for(width_px, height_px)),
-      mesh_(antialias ? 1.0 : 0.0) {
-  TOONFACE_CHECK(width_px >= 1 && height_px >= 1, "SceneBuilder needs a non-empty frame");
-}
-
-SceneBuilder::Pose SceneBuilder::pose_for(const RigParams& params) const {
-  const double yaw = std::clamp(params.yaw_deg, -kMaxYawDeg, kMaxYawDeg) * kDegToRad;
-  const double pitch = std::clamp(params.pitch_deg, -kMaxPitchDeg, kMaxPitchDeg) * kDegToRad;
-  const double roll = params.roll_deg * kDegToRad;
-  return {params,          std::sin(yaw),  std::cos(yaw), std::sin(pitch),
-          std::cos(pitch), std::sin(roll), std::cos(roll)};
-}
-
-std::vector<int> SceneBuilder::order_for(const Pose& pose) const {
-  const auto& parts = character_.parts;
-  std::vector<double> key(parts.size());
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    const Part& p = parts[i];
-    key[i] = p.attachment == Attachment::kBody ? p.anchor.z : pose.rotate(p.anchor).z;
+std::vector<double> param_values(const Rig& rig, const RigParams& p) {
+  std::vector<double> v(rig.params.size());
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = rig.params[i].rest;
+  v[kYaw] = p.yaw_deg;
+  v[kPitch] = p.pitch_deg;
+  v[kRoll] = p.roll_deg;
+  v[kEyeOpenL] = p.eye_open_left;
+  v[kEyeOpenR] = p.eye_open_right;
+  v[kBrowL] = p.brow_left;
+  v[kBrowR] = p.brow_right;
+  v[kMouthOpen] = p.mouth_open;
+  v[kMouthWide] = p.mouth_wide;
+  v[kSmile] = p.smile;
+  v[kGazeX] = p.gaze_x;
+  v[kGazeY] = p.gaze_y;
+  v[kBreath] = p.breath;
+  for (const auto& [name, value] : p.extra) {
+    const int i = rig.param_index(name);
+    if (i >= kStandardParamCount) v[i] = value;
   }
-  std::vector<int> order(parts.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b]; });
-  return order;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i])) v[i] = rig.params[i].rest;
+    v[i] = std::clamp(v[i], rig.params[i].min, rig.params[i].max);
+  }
+  return v;
 }
 
-std::vector<std::string> SceneBuilder::draw_order(const RigParams& params) const {
-  std::vector<std::string> names;
-  for (int i : order_for(pose_for(params))) names.push_back(character_.parts[i].name);
-  return names;
+SceneBuilder::SceneBuilder(Rig rig, int width_px, int height_px, bool antialias)
+    : rig_(std::move(rig)), layout_(layout_for(width_px, height_px)), mesh_(antialias) {
+  TOONFACE_CHECK(width_px >= 1 && height_px >= 1, "SceneBuilder needs a non-empty frame");
+  const std::size_t n = rig_.parts.size();
+  posed_.resize(n);
+  depth_key_.resize(n);
+  opacity_.resize(n);
+  visible_.resize(n);
 }
 
-std::span<const Vertex> SceneBuilder::build(const RigParams& params) {
-  const Pose pose = pose_for(params);
+void SceneBuilder::pose_all(const RigParams& params) {
+  const std::vector<double> values = param_values(rig_, params);
+  const double yaw_deg = std::clamp(values[kYaw], -rig_.max_yaw_deg, rig_.max_yaw_deg);
+  const double pitch_deg = std::clamp(values[kPitch], -rig_.max_pitch_deg, rig_.max_pitch_deg);
+  const double yaw = yaw_deg * kDegToRad, pitch = pitch_deg * kDegToRad;
+  const double roll = values[kRoll] * kDegToRad;
+  const Pose pose{std::sin(yaw),   std::cos(yaw),  std::sin(pitch),
+                  std::cos(pitch), std::sin(roll), std::cos(roll)};
   const double scale = layout_.px_per_unit;
-  const Vec2 radii = character_.head_radii;
-  const Vec2 pivot = character_.neck_pivot;
-  mesh_.clear();
+  const Vec2 radii = rig_.head_radii;
+  const Vec2 pivot = rig_.neck_pivot;
 
   // Bends a point of the face surface: the middle moves by about
   // surface_depth * sin(angle) while the outline ellipse stays put, which
   // compresses the far side and stretches the near one.
   auto surface_warp = [&](Vec2 p) {
-    const double depth = character_.surface_depth;
+    const double depth = rig_.surface_depth;
     Vec2 out = p;
     const double w = radii.x * std::sqrt(std::max(0.04, 1 - (p.y / radii.y) * (p.y / radii.y)));
     const double u = p.x / w;
@@ -114,134 +154,142 @@ std::span<const Vertex> SceneBuilder::build(const RigParams& params) {
     }
     return out;
   };
-  auto to_pixels = [&](Vec2 q, bool roll) {
-    if (roll) {
+  auto to_pixels = [&](Vec2 q, bool with_roll) {
+    if (with_roll) {
       const Vec2 d = q - pivot;
       q = {pivot.x + d.x * pose.cos_roll + d.y * pose.sin_roll,
            pivot.y - d.x * pose.sin_roll + d.y * pose.cos_roll};
     }
     return Vec2{layout_.centre_x_px + q.x * scale, layout_.centre_y_px - q.y * scale};
   };
-  auto ellipse_samples = [&](Vec2 r) {
-    const double circumference_px = 2 * std::numbers::pi * std::max(r.x, r.y) * scale;
-    return std::clamp(static_cast<int>(circumference_px / 3), 12, 64);
-  };
 
-  for (int index : order_for(pose)) {
-    const Part& part = character_.parts[index];
-    const double open = clamp01(for_side(part.side, params.eye_open_left, params.eye_open_right));
-    const double brow = clamp01(for_side(part.side, params.brow_left, params.brow_right));
+  for (std::size_t index = 0; index < rig_.parts.size(); ++index) {
+    const Part& part = rig_.parts[index];
+    std::vector<Vec2>& pts = posed_[index];
+    pts.assign(part.base.begin(), part.base.end());
+    const std::size_t n = pts.size();
 
-    // 1. The outline in part-local head units.
-    outline_.clear();
-    Triangulation how = Triangulation::kFan;
-    std::size_t stroke_from = 0;  // stroke outline_[stroke_from, stroke_to)
-    std::size_t stroke_to = 0;
-    bool stroke_closed = true;
-    auto add_band = [&](auto upper_y, auto lower_y, double x0, double x1, int samples) {
-      for (int i = 0; i < samples; ++i) {
-        const double x = x0 + (x1 - x0) * i / (samples - 1);
-        outline_.push_back({x, upper_y(x)});
-      }
-      for (int i = samples - 1; i >= 0; --i) {
-        const double x = x0 + (x1 - x0) * i / (samples - 1);
-        outline_.push_back({x, lower_y(x)});
-      }
-      how = Triangulation::kBand;
-    };
-    if (const auto* e = std::get_if<EllipseShape>(&part.shape)) {
-      const int n = ellipse_samples(e->radii);
-      for (int i = 0; i < n; ++i) {
-        const double t = 2 * std::numbers::pi * i / n;
-        outline_.push_back(
-            {e->centre.x + e->radii.x * std::cos(t), e->centre.y + e->radii.y * std::sin(t)});
-      }
-    } else if (const auto* poly = std::get_if<PolygonShape>(&part.shape)) {
-      outline_.assign(poly->points.begin(), poly->points.end());
-      how = poly->triangulation;
-    } else if (const auto* band = std::get_if<BandShape>(&part.shape)) {
-      TOONFACE_CHECK(band->upper.size() == band->lower.size(), "band curves differ in length");
-      outline_.assign(band->upper.begin(), band->upper.end());
-      outline_.insert(outline_.end(), band->lower.rbegin(), band->lower.rend());
-      how = Triangulation::kBand;
-    } else if (const auto* lid = std::get_if<EyelidShape>(&part.shape)) {
-      const Vec2 r = lid->eye_radii;
-      const double rx = r.x + lid->margin, ry = r.y + lid->margin;
-      const double edge = 2 * open - 1;  // lid edge height as a fraction of ry
-      auto cap = [&](double x) { return ry * std::sqrt(std::max(0.0, 1 - (x / rx) * (x / rx))); };
-      // Past the eye's corners the lid only grows in as it closes, so an
-      // open eye keeps its whole outline.
-      auto lower = [&](double x) {
-        if (std::abs(x) > r.x) return cap(x) * open;
-        return std::min(cap(x), edge * r.y * std::sqrt(1 - (x / r.x) * (x / r.x)));
-      };
-      add_band(cap, lower, -rx, rx, std::max(8, ellipse_samples(r) / 2));
-      // The lash line runs along the lid's edge over the eye only, not the
-      // flat ends past its corners.
-      stroke_from = outline_.size() / 2;
-      while (stroke_from < outline_.size() && outline_[stroke_from].x > r.x) ++stroke_from;
-      stroke_to = stroke_from;
-      while (stroke_to < outline_.size() && outline_[stroke_to].x >= -r.x) ++stroke_to;
-      stroke_closed = false;
-    } else if (const auto* mouth = std::get_if<MouthShape>(&part.shape)) {
-      const double smile = clamp01(params.smile);
-      const double mouth_open = clamp01(params.mouth_open);
-      const double half_width = mouth->half_width * (1 + 0.15 * smile - 0.2 * mouth_open);
-      const double corner = mouth->rest_corner_lift + mouth->smile_corner_lift * smile;
-      const double centre = -0.02 * smile;
-      auto upper = [&](double x) {
-        const double u = x / half_width;
-        return centre + (corner - centre) * u * u;
-      };
-      auto lower = [&](double x) {
-        const double u = x / half_width;
-        const double gap = 1 - u * u;
-        return upper(x) - mouth->max_open * mouth_open * std::pow(gap, 0.7) - 0.06 * smile * gap;
-      };
-      add_band(upper, lower, -half_width, half_width, 24);
-    }
-    if (outline_.size() < 2) continue;
-    if (stroke_to == 0) stroke_to = outline_.size();
-    if (part.blink_squash > 0) {
-      const double squash = 1 - part.blink_squash * (1 - open);
-      for (Vec2& p : outline_) p.y *= squash;
+    // 1. Blendshapes: B = B0 + sum of each parameter's interpolated offsets.
+    for (const Blendshape& b : part.blendshapes) {
+      const auto [k, t] = locate(b.at, values[b.param]);
+      const auto& o0 = b.offsets[k];
+      if (b.at.size() == 1) continue;
+      const auto& o1 = b.offsets[k + 1];
+      for (std::size_t i = 0; i < n; ++i) pts[i] = pts[i] + o0[i] + (o1[i] - o0[i]) * t;
     }
 
-    // 2. Pose every vertex and take it to pixels.
+    // 2. View keys over yaw and pitch, each relative to the rest view.
+    const ViewKey vy = view_at(part.yaw_keys, yaw_deg, n);
+    const ViewKey vp = view_at(part.pitch_keys, pitch_deg, n);
+    const Vec2 view_scale{vy.scale.x * vp.scale.x, vy.scale.y * vp.scale.y};
+    const Vec2 view_offset = vy.offset + vp.offset;
+    for (std::size_t i = 0; i < n; ++i) {
+      Vec2 p = pts[i];
+      if (!vy.shape.empty()) p = p + vy.shape[i];
+      if (!vp.shape.empty()) p = p + vp.shape[i];
+      pts[i] = Vec2{p.x * view_scale.x, p.y * view_scale.y} + view_offset;
+    }
+
+    // 3. The 2.5D pose, to pixels.
+    visible_[index] = true;
     double fx = 1, fy = 1;
     if (part.decal) {
       const double theta = std::atan2(part.anchor.x, part.anchor.z);
       const double beta = std::atan2(part.anchor.y, part.anchor.z);
       const double facing_x = std::cos(theta) * pose.cos_yaw + std::sin(theta) * pose.sin_yaw;
       const double facing_y = std::cos(beta) * pose.cos_pitch - std::sin(beta) * pose.sin_pitch;
-      if (facing_x <= 0.05 || facing_y <= 0.05) continue;  // turned away from the viewer
+      if (facing_x <= 0.05 || facing_y <= 0.05) visible_[index] = false;  // turned away
       fx = std::clamp(facing_x / std::cos(theta), 0.2, 1.3);
       fy = std::clamp(facing_y / std::cos(beta), 0.2, 1.3);
     }
     const Vec3 rotated = pose.rotate(part.anchor);
-    for (Vec2& p : outline_) {
+    const Vec2 anchor2{part.anchor.x, part.anchor.y};
+    for (Vec2& p : pts) {
       switch (part.attachment) {
         case Attachment::kBody:
-          p = to_pixels(Vec2{part.anchor.x, part.anchor.y} + p, false);
+          p = to_pixels(anchor2 + p, false);
           break;
         case Attachment::kRigid:
-          p = to_pixels({rotated.x + p.x * fx, rotated.y + (p.y + part.brow_lift * brow) * fy},
-                        true);
+          p = to_pixels({rotated.x + p.x * fx, rotated.y + p.y * fy}, true);
           break;
         case Attachment::kSurface:
-          p = to_pixels(surface_warp(Vec2{part.anchor.x, part.anchor.y} + p), true);
+          p = to_pixels(surface_warp(anchor2 + p), true);
           break;
       }
     }
+    depth_key_[index] =
+        (part.attachment == Attachment::kBody ? part.anchor.z : rotated.z) + vy.depth + vp.depth;
+    opacity_[index] = static_cast<float>(std::clamp(scalar_at(part.opacity, values), 0.0, 1.0));
+    if (opacity_[index] <= 0) visible_[index] = false;
+  }
+  order_.resize(rig_.parts.size());
+  std::iota(order_.begin(), order_.end(), 0);
+  std::stable_sort(order_.begin(), order_.end(),
+                   [&](int a, int b) { return depth_key_[a] < depth_key_[b]; });
+}
 
-    // 3. Tessellate: fill, then the stroke over its edge.
-    const bool has_stroke = part.stroke_width > 0 && part.stroke.a > 0;
-    mesh_.fill(outline_, how, part.fill, !has_stroke);
-    if (has_stroke) {
-      const double width_px = part.stroke_width * scale;
-      mesh_.stroke(std::span<const Vec2>(outline_).subspan(stroke_from, stroke_to - stroke_from),
-                   stroke_closed, width_px, part.stroke);
+std::vector<std::string> SceneBuilder::draw_order(const RigParams& params) {
+  pose_all(params);
+  std::vector<std::string> names;
+  for (int i : order_) names.push_back(rig_.parts[i].name);
+  return names;
+}
+
+std::vector<Vec2> SceneBuilder::posed_outline(const std::string& name) const {
+  const int i = rig_.part_index(name);
+  if (i < 0 || !visible_[i]) return {};
+  return posed_[i];
+}
+
+std::span<const Vertex> SceneBuilder::build(const RigParams& params) {
+  pose_all(params);
+  mesh_.clear();
+  const double scale = layout_.px_per_unit;
+  const std::size_t count = order_.size();
+  // A clip target's stroke goes over the parts cut to it, hiding their hard
+  // cut edge: find, per target, the last of its clipped parts in the order.
+  std::vector<int> stroke_after(count, -1);  // by part index: draw its stroke after this part
+  std::vector<std::size_t> position(count);
+  for (std::size_t pos = 0; pos < count; ++pos) position[order_[pos]] = pos;
+  for (std::size_t pos = 0; pos < count; ++pos) {
+    const int i = order_[pos];
+    const int target = rig_.parts[i].clip;
+    if (target >= 0 && visible_[i] && position[target] < pos) stroke_after[target] = i;
+  }
+  std::vector<std::vector<int>> deferred(count);
+  for (std::size_t t = 0; t < count; ++t) {
+    if (stroke_after[t] >= 0) deferred[stroke_after[t]].push_back(static_cast<int>(t));
+  }
+  auto draw_stroke = [&](int i) {
+    const Part& part = rig_.parts[i];
+    if (!part.stroke || !visible_[i]) return;
+    const Stroke& s = *part.stroke;
+    Rgba colour = s.colour;
+    colour.a *= opacity_[i];
+    mesh_.stroke(std::span<const Vec2>(posed_[i]).subspan(s.from, s.to - s.from), s.closed,
+                 s.width * scale, colour);
+  };
+  ClipRegion clip;
+  for (int i : order_) {
+    const Part& part = rig_.parts[i];
+    if (visible_[i]) {
+      const bool clipped = part.clip >= 0;
+      if (clipped) {
+        const Part& target = rig_.parts[part.clip];
+        clip = ClipRegion{posed_[part.clip], target.triangles,
+                          target.convex && convex_outline(posed_[part.clip])};
+        // A hidden target hides what it clips.
+        if (!visible_[part.clip]) clip.outline = {};
+        mesh_.set_clip(&clip);
+      }
+      if (part.filled)
+        mesh_.fill(posed_[i], part.triangles, part.aa_edges, part.colours, opacity_[i],
+                   !part.stroke || !part.stroke->closed);
+      const bool defer = stroke_after[i] >= 0;
+      if (!defer) draw_stroke(i);
+      if (clipped) mesh_.set_clip(nullptr);
     }
+    for (int target : deferred[i]) draw_stroke(target);
   }
   return mesh_.vertices();
 }

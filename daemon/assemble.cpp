@@ -24,6 +24,9 @@ avatar::MapperSettings mapper_settings(const AvatarConfig& avatar) {
   settings.lost_ease_s = avatar.lost_ease_s;
   settings.found_ease_s = avatar.found_ease_s;
   settings.follow_s = avatar.follow_s;
+  settings.calibrate_s = avatar.calibrate_s;
+  settings.auto_blink = avatar.auto_blink;
+  settings.breath_period_s = avatar.breath_period_s;
   return settings;
 }
 
@@ -32,6 +35,8 @@ tracker::TrackerSettings tracker_settings(const TrackerConfig& tracker) {
   settings.shape_model_path = tracker.shape_model_path;
   settings.pose_model_path = tracker.pose_model_path;
   settings.detect_scale = tracker.detect_scale;
+  settings.smile_model_path = tracker.smile_model_path;
+  settings.emotion_model_path = tracker.emotion_model_path;
   return settings;
 }
 
@@ -51,6 +56,7 @@ Result<PipelineParts> assemble_pipeline(const Config& config, bool realtime_inpu
   render.width_px = config.output.width_px;
   render.height_px = config.output.height_px;
   render.background_rgba = config.avatar.background_rgba;
+  render.rig_path = config.avatar.rig;
   auto renderer = avatar::Renderer::create(render);
   if (!renderer.ok()) return renderer.error();
   parts.renderer = std::move(renderer.value());

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "avatar/params.hpp"
+#include "avatar/sheet.hpp"
 #include "daemon/assemble.hpp"
 #include "daemon/face_json.hpp"
 #include "daemon/logging.hpp"
@@ -274,6 +275,19 @@ int run_track_video(const TrackVideoArgs& args) {
 }
 
 int run_render(const RenderArgs& args) {
+  if (args.out_path.empty() == args.sheet_path.empty()) {
+    print_error("render: give --out FILE.png or --sheet FILE.png");
+    return kExitUsage;
+  }
+  // A bare name is one of the shipped rigs, as in the config's avatar.rig.
+  std::string rig_path = args.rig.empty() ? "kid" : args.rig;
+  if (rig_path.find('/') == std::string::npos && !rig_path.ends_with(".json"))
+    rig_path = (fs::path(default_models_dir()) / "rigs" / (rig_path + ".json")).string();
+  auto rig = avatar::load_rig(rig_path);
+  if (!rig.ok()) {
+    print_error(rig.error().message);
+    return kExitFailure;
+  }
   avatar::RigParams params;
   for (const auto& assignment : args.params) {
     const auto eq = assignment.find('=');
@@ -285,7 +299,7 @@ int run_render(const RenderArgs& args) {
       print_error("--param " + assignment + ": expected NAME=NUMBER");
       return kExitUsage;
     }
-    auto applied = avatar::apply_param(params, assignment.substr(0, eq), value);
+    auto applied = avatar::apply_param(params, assignment.substr(0, eq), value, &rig.value());
     if (!applied.ok()) {
       print_error("--param " + assignment + ": " + applied.error().message);
       return kExitUsage;
@@ -295,22 +309,37 @@ int run_render(const RenderArgs& args) {
   avatar::RenderSettings settings;
   settings.width_px = args.width_px;
   settings.height_px = args.height_px;
-  auto renderer = avatar::Renderer::create(settings);
+  settings.rig_path = rig_path;
+  auto write_png = [](const std::string& path, const std::uint8_t* rgba_data, int width_px,
+                      int height_px, std::size_t stride_bytes) {
+    const cv::Mat rgba(height_px, width_px, CV_8UC4, const_cast<std::uint8_t*>(rgba_data),
+                       stride_bytes);
+    cv::Mat bgra;
+    cv::cvtColor(rgba, bgra, cv::COLOR_RGBA2BGRA);
+    if (!cv::imwrite(path, bgra)) {
+      print_error(path + ": cannot write the image");
+      return kExitFailure;
+    }
+    return kExitOk;
+  };
+  if (!args.sheet_path.empty()) {
+    auto sheet = avatar::render_sheet(settings);
+    if (!sheet.ok()) {
+      print_error(sheet.error().message);
+      return kExitFailure;
+    }
+    const auto& image = sheet.value();
+    return write_png(args.sheet_path, image.rgba.data(), image.width_px, image.height_px,
+                     static_cast<std::size_t>(image.width_px) * 4);
+  }
+  auto renderer = avatar::Renderer::create(settings, std::move(rig).value());
   if (!renderer.ok()) {
     print_error(renderer.error().message);
     return kExitFailure;
   }
   const ImageView image = renderer.value()->render(params);
-  const cv::Mat rgba(image.height_px, image.width_px, CV_8UC4,
-                     const_cast<std::uint8_t*>(image.data),
-                     static_cast<std::size_t>(image.stride_bytes));
-  cv::Mat bgra;
-  cv::cvtColor(rgba, bgra, cv::COLOR_RGBA2BGRA);
-  if (!cv::imwrite(args.out_path, bgra)) {
-    print_error(args.out_path + ": cannot write the image");
-    return kExitFailure;
-  }
-  return kExitOk;
+  return write_png(args.out_path, image.data, image.width_px, image.height_px,
+                   static_cast<std::size_t>(image.stride_bytes));
 }
 
 int run_train_pose(const TrainPoseArgs& args) {

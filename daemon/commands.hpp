@@ -44,6 +44,8 @@ int run_track_video(const TrackVideoArgs& args);
 struct RenderArgs {
   std::vector<std::string> params;  // NAME=VALUE
   std::string out_path;
+  std::string sheet_path;  // a contact sheet instead of one frame (cells of the size)
+  std::string rig;         // a rig name or path; empty: the default rig
   int width_px = 640;
   int height_px = 480;
 };

@@ -120,6 +120,9 @@ Config default_config() {
   config.tracker.shape_model_path = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
   config.tracker.pose_model_path =
       (fs::path(default_models_dir()) / "pose_geometric.json").string();
+  config.tracker.smile_model_path = (fs::path(default_models_dir()) / "smile_svm.json").string();
+  config.tracker.emotion_model_path =
+      (fs::path(default_models_dir()) / "emotion_svm.json").string();
   return config;
 }
 
@@ -167,7 +170,9 @@ Result<LoadedConfig> validate_config(Config config, const std::string& origin) {
   if (!(tr.detect_scale > 0.05 && tr.detect_scale <= 1.0))
     return Error{key_error(origin, "tracker.detect_scale", "must be in (0.05, 1]")};
   for (const auto& [key, path] : {std::pair{"tracker.shape_model", tr.shape_model_path},
-                                  {"tracker.pose_model", tr.pose_model_path}}) {
+                                  {"tracker.pose_model", tr.pose_model_path},
+                                  {"tracker.smile_model", tr.smile_model_path},
+                                  {"tracker.emotion_model", tr.emotion_model_path}}) {
     if (path.empty()) return Error{key_error(origin, key, "must not be empty")};
     if (!fs::exists(path)) return Error{key_error(origin, key, path + ": no such file")};
   }
@@ -179,9 +184,16 @@ Result<LoadedConfig> validate_config(Config config, const std::string& origin) {
   }
   for (const auto& [key, value] : {std::pair{"avatar.lost_ease_s", av.lost_ease_s},
                                    {"avatar.found_ease_s", av.found_ease_s},
-                                   {"avatar.follow_s", av.follow_s}}) {
+                                   {"avatar.follow_s", av.follow_s},
+                                   {"avatar.calibrate_s", av.calibrate_s},
+                                   {"avatar.breath_period_s", av.breath_period_s}}) {
     if (!(value >= 0 && value <= 10)) return Error{key_error(origin, key, "must be 0..10 seconds")};
   }
+
+  // A bare name is one of the shipped rigs.
+  if (av.rig.find('/') == std::string::npos && !av.rig.ends_with(".json"))
+    av.rig = (fs::path(default_models_dir()) / "rigs" / (av.rig + ".json")).string();
+  if (!fs::exists(av.rig)) return Error{key_error(origin, "avatar.rig", av.rig + ": no such file")};
 
   static const std::set<std::string> levels = {"trace", "debug", "info", "warn", "error"};
   if (!levels.contains(config.log.level))
@@ -242,6 +254,9 @@ Result<LoadedConfig> parse_config(const std::string& toml_text, const std::strin
     config.tracker.shape_model_path = r.get("shape_model", config.tracker.shape_model_path);
     config.tracker.pose_model_path = r.get("pose_model", config.tracker.pose_model_path);
     config.tracker.detect_scale = r.get("detect_scale", config.tracker.detect_scale);
+    TrackerConfig& t = config.tracker;
+    t.smile_model_path = r.get("smile_model", t.smile_model_path);
+    t.emotion_model_path = r.get("emotion_model", t.emotion_model_path);
     r.reject_unknown();
     if (r.failed()) return Error{r.error()};
   }
@@ -251,6 +266,10 @@ Result<LoadedConfig> parse_config(const std::string& toml_text, const std::strin
     config.avatar.lost_ease_s = r.get("lost_ease_s", config.avatar.lost_ease_s);
     config.avatar.found_ease_s = r.get("found_ease_s", config.avatar.found_ease_s);
     config.avatar.follow_s = r.get("follow_s", config.avatar.follow_s);
+    config.avatar.rig = r.get("rig", config.avatar.rig);
+    config.avatar.calibrate_s = r.get("calibrate_s", config.avatar.calibrate_s);
+    config.avatar.auto_blink = r.get("auto_blink", config.avatar.auto_blink);
+    config.avatar.breath_period_s = r.get("breath_period_s", config.avatar.breath_period_s);
     r.reject_unknown();
     if (r.failed()) return Error{r.error()};
   }
@@ -266,6 +285,10 @@ Result<LoadedConfig> parse_config(const std::string& toml_text, const std::strin
   config.output.sdp_path = resolve(config.output.sdp_path, base_dir);
   config.tracker.shape_model_path = resolve(config.tracker.shape_model_path, base_dir);
   config.tracker.pose_model_path = resolve(config.tracker.pose_model_path, base_dir);
+  config.tracker.smile_model_path = resolve(config.tracker.smile_model_path, base_dir);
+  config.tracker.emotion_model_path = resolve(config.tracker.emotion_model_path, base_dir);
+  if (config.avatar.rig.find('/') != std::string::npos || config.avatar.rig.ends_with(".json"))
+    config.avatar.rig = resolve(config.avatar.rig, base_dir);
   return validate_config(std::move(config), origin);
 }
 

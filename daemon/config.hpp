@@ -42,6 +42,8 @@ struct TrackerConfig {
   std::string shape_model_path;  // dlib 68-point model
   std::string pose_model_path;   // models/pose_geometric.json
   double detect_scale = 0.5;
+  std::string smile_model_path;    // models/smile_svm.json
+  std::string emotion_model_path;  // models/emotion_svm.json
 };
 
 struct AvatarConfig {
@@ -49,6 +51,12 @@ struct AvatarConfig {
   double lost_ease_s = 0.6;   // tracking lost -> neutral over this time
   double found_ease_s = 0.3;  // face found -> back to the tracked pose
   double follow_s = 0.05;     // time constant the avatar follows the face with
+  // A rig name ("kid", "cat": models/rigs/NAME.json) or a rig file path;
+  // after loading, the path.
+  std::string rig = "kid";
+  double calibrate_s = 2.0;      // seconds of tracking averaged into the neutral face
+  bool auto_blink = true;        // blink by itself when the eyes are not tracked
+  double breath_period_s = 4.5;  // 0: no breathing
 };
 
 struct LogConfig {

@@ -1,5 +1,6 @@
 #include "daemon/face_json.hpp"
 
+#include <array>
 #include <cmath>
 
 namespace toonface::daemon {
@@ -14,12 +15,20 @@ double round3(double v) {
   return std::round(v * 1000.0) / 1000.0;
 }
 
+// The order of tracker::Emotions (tracker/emotion_model.hpp: kEmotionNames).
+constexpr std::array<const char*, tracker::kEmotionCount> kEmotionJsonNames = {
+    "anger", "disgust", "fear", "joy", "sadness", "surprise"};
+
 }  // namespace
 
 nlohmann::json face_json(const tracker::Face& face) {
   nlohmann::json landmarks = nlohmann::json::array();
   for (const auto& p : face.landmarks.points_px) landmarks.push_back({round2(p.x), round2(p.y)});
   const auto& e = face.expression;
+  nlohmann::json emotions = nlohmann::json::object();
+  for (int i = 0; i < tracker::kEmotionCount; ++i)
+    emotions[kEmotionJsonNames[static_cast<size_t>(i)]] =
+        round3(e.emotions.p[static_cast<size_t>(i)]);
   return {
       {"box_px", {face.box_px.x, face.box_px.y, face.box_px.width, face.box_px.height}},
       {"landmarks_px", std::move(landmarks)},
@@ -31,7 +40,13 @@ nlohmann::json face_json(const tracker::Face& face) {
        {{"smile", round2(e.smile)},
         {"eye_open_left", round3(e.eye_open_left)},
         {"eye_open_right", round3(e.eye_open_right)},
-        {"mouth_open", round3(e.mouth_open)}}},
+        {"mouth_open", round3(e.mouth_open)},
+        {"mouth_wide", round3(e.mouth_wide)},
+        {"brow_raise_left", round3(e.brow_raise_left)},
+        {"brow_raise_right", round3(e.brow_raise_right)},
+        {"blink_left", e.blink_left},
+        {"blink_right", e.blink_right},
+        {"emotions", std::move(emotions)}}},
   };
 }
 

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include "daemon/commands.hpp"
+#include "daemon/expression_commands.hpp"
 #include "daemon/signals.hpp"
 #include "daemon/version.hpp"
 
@@ -71,7 +72,12 @@ int main(int argc, char** argv) {
   std::string render_size = "640x480";
   auto* render_cmd = app.add_subcommand("render", "Render one avatar frame to a PNG");
   render_cmd->add_option("--param,-p", render.params, "NAME=VALUE (angles in degrees, else 0..1)");
-  render_cmd->add_option("--out", render.out_path, "Output PNG")->required();
+  auto* render_out = render_cmd->add_option("--out", render.out_path, "Output PNG");
+  render_cmd
+      ->add_option("--sheet", render.sheet_path,
+                   "Write a contact sheet PNG (poses and expressions; cells of --size)")
+      ->excludes(render_out);
+  render_cmd->add_option("--rig", render.rig, "Rig name (kid, cat) or rig file path");
   render_cmd->add_option("--size", render_size, "Size WxH")->check(size_validator);
 
   td::BenchArgs bench;
@@ -89,6 +95,27 @@ int main(int argc, char** argv) {
       train_cmd->add_subcommand("pose", "Fit the geometric pose mapping on GENKI-4K");
   train_pose_cmd->add_option("--data", train_pose.data_dir, "GENKI-4K folder")->required();
   train_pose_cmd->add_option("--out", train_pose.out_path, "Model file to write")->required();
+  td::TrainExpressionArgs train_smile, train_emotions;
+  auto* train_smile_cmd = train_cmd->add_subcommand(
+      "smile", "Train the smile SVM on GENKI-4K (grid search, 5-fold CV)");
+  train_smile_cmd->add_option("--data", train_smile.data_dir, "GENKI-4K folder")->required();
+  train_smile_cmd->add_option("--out", train_smile.out_path, "Model file to write")->required();
+  train_smile_cmd->add_option("--threads", train_smile.threads, "Parallel fits")
+      ->check(CLI::Range(1, 64));
+  auto* train_emotions_cmd =
+      train_cmd->add_subcommand("emotions", "Train the basic-emotion SVM on CK+48");
+  train_emotions_cmd->add_option("--data", train_emotions.data_dir, "CK+48 folder")->required();
+  train_emotions_cmd->add_option("--out", train_emotions.out_path, "Model file to write")
+      ->required();
+  train_emotions_cmd->add_option("--threads", train_emotions.threads, "Parallel fits")
+      ->check(CLI::Range(1, 64));
+
+  td::EvalExpressionArgs eval_expression;
+  auto* eval_expression_cmd = app.add_subcommand(
+      "eval-expression", "Print the smile, emotion and blink figures of the committed models");
+  eval_expression_cmd->add_option("--data", eval_expression.data_dir,
+                                  "The shared data folder (default ../shared/data)");
+  eval_expression_cmd->add_option("--models", eval_expression.models_dir, "Model folder");
 
   try {
     app.parse(argc, argv);
@@ -113,5 +140,8 @@ int main(int argc, char** argv) {
   }
   if (*bench_cmd) return td::run_bench(bench);
   if (*train_pose_cmd) return td::run_train_pose(train_pose);
+  if (*train_smile_cmd) return td::run_train_smile(train_smile);
+  if (*train_emotions_cmd) return td::run_train_emotions(train_emotions);
+  if (*eval_expression_cmd) return td::run_eval_expression(eval_expression);
   return td::kExitUsage;
 }

@@ -145,6 +145,7 @@ void track_loop(tracker::FaceTracker& face_tracker, LatestSlot<io::Frame>& frame
 avatar::Performance performance_of(const tracker::FaceState& state) {
   avatar::Performance p;
   p.tracked = state.tracked;
+  p.sample = state.frame_sequence;  // lets the mapper interpolate between camera frames
   if (!state.tracked) return p;
   p.yaw_deg = state.face.pose.yaw_deg;
   p.pitch_deg = state.face.pose.pitch_deg;
@@ -153,6 +154,8 @@ avatar::Performance performance_of(const tracker::FaceState& state) {
   p.eye_open_left = state.face.expression.eye_open_left;
   p.eye_open_right = state.face.expression.eye_open_right;
   p.mouth_open = state.face.expression.mouth_open;
+  p.brow_left = state.face.expression.brow_raise_left;
+  p.brow_right = state.face.expression.brow_raise_right;
   return p;
 }
 

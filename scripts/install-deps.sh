@@ -14,6 +14,8 @@ packages=(
   # media
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libx264-dev ffmpeg
   linux-libc-dev v4l-utils
+  # tests/v4l2: a real kernel under qemu (vivid, v4l2loopback built at test time)
+  qemu-system-x86 busybox-static kmod
   # config, cli, logging, json
   libtomlplusplus-dev libcli11-dev libspdlog-dev nlohmann-json3-dev libsystemd-dev
   # tests and benchmarks

@@ -2,13 +2,20 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One test executable per folder of unit tests: tests/<name>/*.cpp -> test_<name>.
+# toonface_test_folder(name [SERIAL] libraries...)
 function(toonface_test_folder name)
+  set(serial FALSE)
+  set(libraries ${ARGN})
+  if(libraries AND "${ARGV1}" STREQUAL "SERIAL")
+    set(serial TRUE)
+    list(REMOVE_AT libraries 0)
+  endif()
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
   if(NOT sources)
     return()
   endif()
   add_executable(test_${name} ${sources})
-  target_link_libraries(test_${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_link_libraries(test_${name} PRIVATE ${libraries} GTest::gtest GTest::gtest_main)
   target_include_directories(test_${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(test_${name} PRIVATE
     TOONFACE_DEFAULT_DATA_DIR="${TOONFACE_DEFAULT_DATA_DIR}"
@@ -16,8 +23,11 @@ function(toonface_test_folder name)
     TOONFACE_BINARY_DIR="${PROJECT_BINARY_DIR}"
     TOONFACE_EXE="$<TARGET_FILE:toonface>")
   gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "TOONFACE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+    PROPERTIES ENVIRONMENT "TOONFACE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" RUN_SERIAL ${serial})
 endfunction()
+
+add_test(NAME Layering.StagesDoNotIncludeEachOther
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-layering.sh)
 
 toonface_test_folder(common toonface_common)
 toonface_test_folder(io toonface_io)
@@ -34,3 +44,8 @@ if(TARGET test_pipeline)
 endif()
 toonface_test_folder(integration nlohmann_json::nlohmann_json)
 add_dependencies(test_integration toonface)
+toonface_test_folder(realtime SERIAL nlohmann_json::nlohmann_json)
+add_dependencies(test_realtime toonface)
+
+# Real V4L2 devices under qemu (vivid, v4l2loopback): see tests/v4l2/.
+add_subdirectory(v4l2)

@@ -2,6 +2,8 @@
 // seed paper is a later issue). Pure functions of the 68 iBUG points.
 #pragma once
 
+#include <vector>
+
 #include "tracker/face.hpp"
 
 namespace toonface::tracker {
@@ -21,5 +23,72 @@ double mouth_gap_ratio(const Landmarks& landmarks);
 // Guarantees: smile in [0, 100], the other measures in [0, 1]; a degenerate
 // shape (eyes on top of each other) gives the neutral Expression{}.
 Expression measure_expression(const Landmarks& landmarks);
+
+// Issue 4: the measures the avatar maps, each made comparable across head
+// yaw, then normalized per user by NeutralCalibration.
+//
+// Yaw: the eye-distance unit shrinks with cos(yaw) while vertical distances
+// do not, so every vertical measure is multiplied by cos(yaw) (|yaw| capped
+// at 45 deg).
+struct RawMeasures {
+  bool valid = false;
+  double ear_left = 0, ear_right = 0;    // eye aspect ratio x cos(yaw)
+  double brow_left = 0, brow_right = 0;  // brow above eye centre, face units x cos(yaw)
+  double mouth_gap = 0;                  // inner-lip gap (62-66), face units x cos(yaw)
+  double mouth_width = 0;                // corner distance (48-54), face units
+};
+RawMeasures raw_measures(const Landmarks& landmarks, const HeadPose& pose);
+
+// The user's neutral face: the medians of the first kWindow usable frames
+// (|yaw| < 20 deg; provisional from kProvisionalFrames on), then a slow running update of the eyes
+// while they are open. Before that, population values measured on GENKI-4K's non-smiling faces. One
+// per tracked user; reset() when the track is lost.
+class NeutralCalibration {
+ public:
+  static constexpr int kWindow = 30;
+  static constexpr int kProvisionalFrames = 5;
+  // Guarantees: neutral() is defined from the first call on.
+  void update(const RawMeasures& m, const HeadPose& pose, bool eyes_open);
+  const RawMeasures& neutral() const { return neutral_; }
+  bool calibrated() const { return calibrated_; }
+  void reset();
+  static RawMeasures population_neutral();
+
+ private:
+  RawMeasures neutral_ = population_neutral();
+  std::vector<RawMeasures> window_;
+  bool calibrated_ = false;
+};
+
+// Per-eye blink state with hysteresis on openness relative to neutral:
+// closed below kCloseRatio, open again above kOpenRatio.
+class BlinkDetector {
+ public:
+  static constexpr double kCloseRatio = 0.65;
+  static constexpr double kOpenRatio = 0.8;
+  // ratio: EAR / neutral EAR. Returns whether the eye is inside a blink.
+  bool update(double ratio);
+  void reset() { closed_ = false; }
+
+ private:
+  bool closed_ = false;
+};
+
+// Above this |yaw| the far eye's landmarks are too unreliable to tell its
+// state from the near eye's: both eyes report their mean (no winks), with
+// a linear blend from kWinkYawStartDeg.
+inline constexpr double kWinkYawStartDeg = 15;
+inline constexpr double kWinkYawEndDeg = 25;
+
+// The normalized measures of one frame (eyes, brows, mouth; not the smile or
+// emotions). `neutral`: the user's calibration.
+struct NormalizedMeasures {
+  double eye_ratio_left = 1, eye_ratio_right = 1;  // EAR / neutral, yaw-coupled
+  double eye_open_left = 1, eye_open_right = 1;    // 0..1
+  double brow_raise_left = 0, brow_raise_right = 0;
+  double mouth_open = 0, mouth_wide = 0;
+};
+NormalizedMeasures normalize_measures(const RawMeasures& m, const RawMeasures& neutral,
+                                      const HeadPose& pose);
 
 }  // namespace toonface::tracker

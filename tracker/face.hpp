@@ -25,11 +25,26 @@ struct HeadPose {
 
 // Local expression measures, E = E_mouth + E_eye_l + E_eye_r in the paper.
 // "left"/"right" are as seen in the image.
+// Basic-emotion probabilities (sum 1) in the order anger, disgust, fear,
+// joy, sadness, surprise (tracker/emotion_model.hpp: kEmotionNames).
+inline constexpr int kEmotionCount = 6;
+struct Emotions {
+  std::array<double, kEmotionCount> p{1.0 / 6, 1.0 / 6, 1.0 / 6, 1.0 / 6, 1.0 / 6, 1.0 / 6};
+};
+
 struct Expression {
   double smile = 0;          // 0 (neutral) .. 100 (laugh)
   double eye_open_left = 1;  // 0 closed .. 1 open
   double eye_open_right = 1;
   double mouth_open = 0;  // 0 closed .. 1 wide open
+  // The measures below come from tracker/expression_estimator.hpp; each is
+  // 0..1 relative to the user's neutral face (0 = neutral).
+  double brow_raise_left = 0;
+  double brow_raise_right = 0;
+  double mouth_wide = 0;
+  bool blink_left = false;  // this frame is inside a blink of that eye
+  bool blink_right = false;
+  Emotions emotions;
 };
 
 struct Face {

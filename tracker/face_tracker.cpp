@@ -9,6 +9,7 @@
 
 #include "common/check.hpp"
 #include "tracker/detector.hpp"
+#include "tracker/expression_estimator.hpp"
 #include "tracker/expression_measures.hpp"
 #include "tracker/geometric_pose.hpp"
 #include "tracker/landmark_fitter.hpp"
@@ -87,9 +88,11 @@ bool plausible(const Landmarks& landmarks, const cv::Rect& box, const cv::Size& 
 
 class DlibFaceTracker final : public FaceTracker {
  public:
-  DlibFaceTracker(LandmarkFitter fitter, PoseMapping mapping, const TrackerSettings& settings)
+  DlibFaceTracker(LandmarkFitter fitter, PoseMapping mapping,
+                  std::optional<ExpressionEstimator> estimator, const TrackerSettings& settings)
       : fitter_(std::move(fitter)),
         mapping_(mapping),
+        estimator_(std::move(estimator)),
         detect_scale_(settings.detect_scale),
         redetect_every_frames_(settings.redetect_every_frames) {}
 
@@ -108,7 +111,12 @@ class DlibFaceTracker final : public FaceTracker {
     }
     std::vector<Face> faces;
     faces.reserve(boxes.size());
-    for (const cv::Rect& box : boxes) faces.push_back(make_face(gray, box));
+    for (const cv::Rect& box : boxes) {
+      Face face = make_face(gray, box);
+      face.expression = estimator_ ? estimator_->estimate_still(gray, face.landmarks, face.pose)
+                                   : measure_expression(face.landmarks);
+      faces.push_back(face);
+    }
     return faces;
   }
 
@@ -145,8 +153,14 @@ class DlibFaceTracker final : public FaceTracker {
     }
     if (!face) {
       previous_.reset();
+      // The next face may be someone else: calibrate the neutral face afresh.
+      if (estimator_) estimator_->reset_user();
       return state;
     }
+    const auto estimate_start = Clock::now();
+    face->expression = estimator_ ? estimator_->estimate(gray, face->landmarks, face->pose)
+                                  : measure_expression(face->landmarks);
+    timing_.estimate_ms += ms_since(estimate_start);
     if (detected) {
       from_shape_ = BoxFromShape::calibrate(*box, landmark_bounds(face->landmarks));
       missed_redetections_ = 0;
@@ -201,7 +215,6 @@ class DlibFaceTracker final : public FaceTracker {
     timing_.landmarks_ms += ms_since(fit_start);
     const auto estimate_start = Clock::now();
     face.pose = estimate_pose(face.landmarks, mapping_);
-    face.expression = measure_expression(face.landmarks);
     timing_.estimate_ms += ms_since(estimate_start);
     return face;
   }
@@ -209,6 +222,7 @@ class DlibFaceTracker final : public FaceTracker {
   FaceDetector detector_;
   LandmarkFitter fitter_;
   PoseMapping mapping_;
+  std::optional<ExpressionEstimator> estimator_;
   double detect_scale_;
   int redetect_every_frames_;
 
@@ -238,8 +252,15 @@ Result<std::unique_ptr<FaceTracker>> FaceTracker::create(const TrackerSettings& 
   }
   Result<LandmarkFitter> fitter = LandmarkFitter::load(settings.shape_model_path);
   if (!fitter) return fitter.error();
+  std::optional<ExpressionEstimator> estimator;
+  if (!settings.smile_model_path.empty()) {
+    Result<ExpressionEstimator> loaded = ExpressionEstimator::load(
+        ExpressionModelPaths{settings.smile_model_path, settings.emotion_model_path});
+    if (!loaded) return loaded.error();
+    estimator = std::move(loaded).value();
+  }
   return std::unique_ptr<FaceTracker>(
-      new DlibFaceTracker(std::move(fitter).value(), mapping, settings));
+      new DlibFaceTracker(std::move(fitter).value(), mapping, std::move(estimator), settings));
 }
 
 }  // namespace toonface::tracker

@@ -18,6 +18,11 @@ struct TrackerSettings {
   // Empty: an uncalibrated built-in mapping (roll is exact, yaw and pitch
   // rough), e.g. for training the mapping itself.
   std::string pose_model_path;
+  // The expression models (models/smile_svm.json, models/emotion_svm.json).
+  // An empty smile path: the geometric measures alone (smile from mouth
+  // shape, uniform emotions), e.g. for training the models themselves.
+  std::string smile_model_path;
+  std::string emotion_model_path;
   // Video: detect on a frame scaled by this factor (0 < s <= 1).
   double detect_scale = 0.5;
   // Video: run the detector every this many frames (>= 1). In between, the

@@ -12,6 +12,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <vector>
 
 #include "common/check.hpp"
@@ -267,7 +268,7 @@ class V4l2Source final : public FrameSource {
   // nullopt: the frame was consumed without being delivered (no free pool
   // buffer, an MJPEG frame that does not decode, an error-flagged buffer).
   Result<std::optional<Frame>> deliver(const v4l2_buffer& buffer, FramePool& pool) {
-    const std::uint64_t sequence = next_sequence_++;
+    const std::uint64_t sequence = next_sequence(buffer.sequence);
     const std::int64_t stamp_us =
         static_cast<std::int64_t>(buffer.timestamp.tv_sec) * 1'000'000 + buffer.timestamp.tv_usec;
     if (!first_stamp_us_) first_stamp_us_ = stamp_us;
@@ -302,6 +303,21 @@ class V4l2Source final : public FrameSource {
     if (!converted.ok()) return converted.error();
     if (!converted.value()) return std::optional<Frame>{};
     return std::optional<Frame>{std::move(out)};
+  }
+
+  // The driver's 32-bit sequence, from 0 at the first frame, so frames the
+  // driver dropped (the reader fell behind) show as gaps. A driver that does
+  // not count (or restarts its count) still gets rising numbers.
+  std::uint64_t next_sequence(std::uint32_t driver_sequence) {
+    std::uint64_t sequence = 0;
+    if (last_driver_sequence_) {
+      const std::uint32_t step = driver_sequence - *last_driver_sequence_;  // wraps
+      constexpr std::uint32_t kPlausibleGap = 1u << 16;
+      sequence = last_sequence_ + (step >= 1 && step <= kPlausibleGap ? step : 1);
+    }
+    last_driver_sequence_ = driver_sequence;
+    last_sequence_ = sequence;
+    return sequence;
   }
 
   Result<bool> convert_yuyv(const std::uint8_t* bytes, std::size_t used, const Frame& out) {
@@ -367,7 +383,8 @@ class V4l2Source final : public FrameSource {
   detail::FramePtr decoded_;
   std::optional<std::int64_t> first_stamp_us_;
   std::optional<std::int64_t> last_time_us_;
-  std::uint64_t next_sequence_ = 0;
+  std::optional<std::uint32_t> last_driver_sequence_;
+  std::uint64_t last_sequence_ = 0;
   std::uint64_t dropped_no_buffer_ = 0;
 };
 

@@ -70,7 +70,7 @@ TEST(EarClip, CoversAConcavePolygonExactly) {
 }
 
 TEST(MeshBuilder, StrokeCoversItsWidth) {
-  MeshBuilder mesh(0.0);  // no feather: area is exact
+  MeshBuilder mesh(false);  // no antialiasing pad: area is exact
   const std::vector<Vec2> line = {{0, 0}, {10, 0}};
   mesh.stroke(line, false, 2.0, {1, 0, 0, 1});
   std::vector<Vec2> pts;

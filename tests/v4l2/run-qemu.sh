@@ -1,0 +1,119 @@
+#!/usr/bin/env bash
+# The V4L2 test rig, host side: boots Debian's kernel under qemu (software
+# emulation, no network) with a busybox initramfs that runs
+# tests/v4l2/guest.sh against vivid and v4l2loopback, and turns the guest's
+# "TFTEST PASS|FAIL|SKIP name detail" serial lines into the exit code.
+#
+#   tests/v4l2/run-qemu.sh BUILD_DIR [TEST...]
+#
+# TEST: the guest's test groups to run (default: all, see guest.sh).
+# Env: TF_VCAM_FORMATS / TF_VCAM_SIZES / TF_VCAM_DEVICES (=exclusive) narrow
+#      the virtual-camera matrix;
+#      TF_V4L2_TIMEOUT_S (default 270) kills a guest that hangs;
+#      TF_V4L2_CACHE (default BUILD_DIR/v4l2-cache) holds the fetched kernel.
+set -uo pipefail
+
+die() {
+  echo "v4l2 rig: $*" >&2
+  exit 1
+}
+
+[ $# -ge 1 ] || die "usage: run-qemu.sh BUILD_DIR [TEST...]"
+build=$(cd "$1" && pwd) || die "no build dir $1"
+shift
+tests="${*:-all}"
+here=$(cd "$(dirname "$0")" && pwd)
+source_dir=$(cd "$here/../.." && pwd)
+cache="${TF_V4L2_CACHE:-$build/v4l2-cache}"
+timeout_s="${TF_V4L2_TIMEOUT_S:-270}"
+data="${TOONFACE_DATA:-$source_dir/../shared/data}"
+[ -d "$data" ] && data=$(cd "$data" && pwd)
+
+for tool in qemu-system-x86_64 busybox gzip timeout ffmpeg v4l2-ctl v4l2-compliance modprobe; do
+  command -v "$tool" >/dev/null || die "$tool not found (run scripts/install-deps.sh)"
+done
+busybox_bin=$(command -v busybox)
+# ldd succeeds only on a dynamic executable, which cannot run in the initramfs.
+if ldd "$busybox_bin" >/dev/null 2>&1; then die "$busybox_bin is not static (install busybox-static)"; fi
+[ -x "$build/daemon/toonface" ] || die "$build/daemon/toonface not built"
+[ -x "$build/tests/v4l2/v4l2_guest_tests" ] || die "$build/tests/v4l2/v4l2_guest_tests not built"
+
+start=$(date +%s)
+tree=$(bash "$source_dir/scripts/v4l2-prepare.sh" "$cache" | tail -n1) || die "preparing the kernel failed"
+abi=$(cat "$tree/ABI")
+modules="$tree/root"
+echo "v4l2 rig: kernel $abi, prepared in $(($(date +%s) - start)) s"
+
+# The avatar with no face, as toonface renders it, for comparing what the
+# virtual camera's readers get (rendered here: llvmpipe is slow under TCG).
+refs="$build/v4l2-ref"
+mkdir -p "$refs"
+for size in 640x480 1280x720; do
+  "$build/daemon/toonface" render --size "$size" --out "$refs/ref-$size.png" >/dev/null 2>&1 ||
+    die "toonface render --size $size failed"
+done
+
+# The initramfs: busybox, /init, and the modules that reach the host root.
+work=$(mktemp -d "${TMPDIR:-/tmp}/toonface-v4l2.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+initrd_root="$work/initramfs"
+mkdir -p "$initrd_root"/{bin,modules}
+cp "$busybox_bin" "$initrd_root/bin/busybox"
+cp "$here/init.sh" "$initrd_root/init"
+chmod +x "$initrd_root/init"
+: >"$initrd_root/modules.list"
+for m in virtio_pci 9pnet_virtio 9p; do
+  modprobe -d "$modules" -S "$abi" --show-depends "$m" | awk '$1 == "insmod" {print $2}'
+done | awk '!seen[$0]++' | while read -r ko; do
+  cp "$ko" "$initrd_root/modules/"
+  basename "$ko" >>"$initrd_root/modules.list"
+done
+cat >"$initrd_root/tf.env" <<EOF
+TF_BUILD='$build'
+TF_SOURCE='$source_dir'
+TF_MODULES='$modules'
+TF_TESTS='$tests'
+TF_DATA='$data'
+TF_REFS='$refs'
+TF_VCAM_FORMATS='${TF_VCAM_FORMATS:-}'
+TF_VCAM_SIZES='${TF_VCAM_SIZES:-}'
+TF_VCAM_DEVICES='${TF_VCAM_DEVICES:-}'
+EOF
+(cd "$initrd_root" && find . | "$busybox_bin" cpio -o -H newc 2>/dev/null | gzip -1) >"$work/initrd.gz"
+
+log="$build/v4l2-guest.log"
+echo "v4l2 rig: booting (timeout ${timeout_s} s, serial log $log)"
+boot=$(date +%s)
+timeout --kill-after=5 "$timeout_s" qemu-system-x86_64 \
+  -machine q35 -accel tcg,thread=multi -cpu max -smp 2 -m 3072 \
+  -display none -monitor none -serial "file:$log" -net none -no-reboot \
+  -kernel "$modules/boot/vmlinuz-$abi" -initrd "$work/initrd.gz" \
+  -append "console=ttyS0 panic=-1 loglevel=4 rdinit=/init" \
+  -virtfs "local,path=/,mount_tag=hostroot,security_model=none,readonly=on,multidevs=remap"
+rc=$?
+elapsed=$(($(date +%s) - boot))
+
+sed -n 's/^.*\(TFTEST .*\)$/\1/p' "$log" | tr -d '\r'
+if [ "$rc" -eq 124 ] || [ "$rc" -eq 137 ]; then
+  echo "v4l2 rig: FAIL: guest killed after ${timeout_s} s (hung); last lines of $log:" >&2
+  tail -n 30 "$log" >&2
+  exit 1
+fi
+[ "$rc" -eq 0 ] || {
+  tail -n 30 "$log" >&2
+  die "qemu exited with $rc"
+}
+grep -q 'TFTEST DONE' "$log" || {
+  tail -n 30 "$log" >&2
+  die "guest stopped without reporting (no TFTEST DONE); see $log"
+}
+pass=$(grep -c 'TFTEST PASS' "$log")
+fail=$(grep -c 'TFTEST FAIL' "$log")
+skip=$(grep -c 'TFTEST SKIP' "$log")
+echo "v4l2 rig: guest ran ${elapsed} s; $pass passed, $fail failed, $skip skipped"
+if [ "$fail" -ne 0 ] || [ "$pass" -eq 0 ]; then
+  echo "v4l2 rig: guest log tail:" >&2
+  grep -v TFTEST "$log" | tail -n 40 >&2
+  exit 1
+fi
+exit 0

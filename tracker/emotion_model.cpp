@@ -1,0 +1,81 @@
+#include "tracker/emotion_model.hpp"
+
+#include <algorithm>
+
+namespace toonface::tracker {
+
+EmotionModel::EmotionModel(SvmFile file, EmotionFitInfo fit)
+    : file_(std::move(file)), fit_(std::move(fit)) {
+  TOONFACE_CHECK(file_.svm.class_count() == kEmotionCount && file_.svm.has_probability(),
+                 "emotion model needs six classes and a probability model");
+}
+
+Result<EmotionModel> EmotionModel::load(const std::string& path) {
+  Result<SvmFile> file =
+      load_svm_file(path, kEmotionModelFormat, kEmotionModelVersion, emotion_feature_layout());
+  if (!file) return file.error();
+  if (file->svm.class_count() != kEmotionCount || !file->svm.has_probability()) {
+    return Error{path + ": the libsvm model must have " + std::to_string(kEmotionCount) +
+                 " classes and a probability model"};
+  }
+  std::vector<int> labels = file->svm.labels();
+  std::sort(labels.begin(), labels.end());
+  for (int i = 0; i < kEmotionCount; ++i) {
+    if (labels[static_cast<size_t>(i)] != i) return Error{path + ": class labels must be 0..5"};
+  }
+  try {
+    const nlohmann::json& m = file->fields;
+    const auto names = m.at("classes").get<std::vector<std::string>>();
+    for (int i = 0; i < kEmotionCount; ++i) {
+      if (names.size() != kEmotionCount || names[static_cast<size_t>(i)] != kEmotionNames[i])
+        return Error{path + ": classes differ from anger, disgust, fear, joy, sadness, surprise"};
+    }
+    EmotionFitInfo fit;
+    fit.data_description = m.at("data").get<std::string>();
+    fit.kernel = m.at("kernel").get<std::string>();
+    fit.c = m.at("c").get<double>();
+    fit.gamma = m.at("gamma").get<double>();
+    fit.train_count = m.at("train_count").get<int>();
+    fit.held_out_count = m.at("held_out_count").get<int>();
+    fit.cv_accuracy = m.at("cv_accuracy").get<double>();
+    fit.held_out_accuracy = m.at("held_out_accuracy").get<double>();
+    fit.held_out_class_accuracy = m.at("held_out_class_accuracy").get<std::array<double, 6>>();
+    fit.held_out_confusion = m.at("held_out_confusion").get<std::array<std::array<int, 6>, 6>>();
+    return EmotionModel(std::move(file).value(), std::move(fit));
+  } catch (const nlohmann::json::exception& e) {
+    return Error{path + ": malformed emotion model fields (" + e.what() + ")"};
+  }
+}
+
+Status EmotionModel::save(const std::string& path) const {
+  SvmFile out = file_;
+  std::vector<std::string> names(kEmotionNames.begin(), kEmotionNames.end());
+  out.fields = {
+      {"classes", names},
+      {"data", fit_.data_description},
+      {"kernel", fit_.kernel},
+      {"c", fit_.c},
+      {"gamma", fit_.gamma},
+      {"train_count", fit_.train_count},
+      {"held_out_count", fit_.held_out_count},
+      {"cv_accuracy", fit_.cv_accuracy},
+      {"held_out_accuracy", fit_.held_out_accuracy},
+      {"held_out_class_accuracy", fit_.held_out_class_accuracy},
+      {"held_out_confusion", fit_.held_out_confusion},
+  };
+  return save_svm_file(path, kEmotionModelFormat, kEmotionModelVersion, out);
+}
+
+Emotions EmotionModel::probabilities(const std::vector<float>& features) const {
+  const std::vector<double> p = file_.svm.probabilities(file_.scaling.apply(features));
+  const std::vector<int> labels = file_.svm.labels();
+  Emotions out;
+  for (size_t i = 0; i < p.size(); ++i) out.p[static_cast<size_t>(labels[i])] = p[i];
+  return out;
+}
+
+int EmotionModel::most_probable(const Emotions& e) {
+  return static_cast<int>(std::max_element(e.p.begin(), e.p.end()) - e.p.begin());
+}
+
+}  // namespace toonface::tracker

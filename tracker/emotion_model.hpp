@@ -1,0 +1,56 @@
+// The basic-emotion classifier: a multi-class libsvm C-SVC with libsvm's
+// probability model on emotion_features(), trained on CK+48 by
+// expression_training.hpp. File: "toonface-emotion-svm" version 1.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "common/result.hpp"
+#include "tracker/face.hpp"
+#include "tracker/svm_model_file.hpp"
+
+namespace toonface::tracker {
+
+inline constexpr const char* kEmotionModelFormat = "toonface-emotion-svm";
+inline constexpr int kEmotionModelVersion = 1;
+
+// Class i of the model is kEmotionNames[i] (CK+'s "happy" is joy; CK+'s
+// contempt is not modelled).
+inline constexpr std::array<const char*, kEmotionCount> kEmotionNames = {
+    "anger", "disgust", "fear", "joy", "sadness", "surprise"};
+
+struct EmotionFitInfo {
+  std::string data_description;
+  std::string kernel;
+  double c = 0;
+  double gamma = 0;
+  int train_count = 0;
+  int held_out_count = 0;
+  double cv_accuracy = 0;
+  double held_out_accuracy = 0;
+  std::array<double, kEmotionCount> held_out_class_accuracy{};
+  // confusion[true][predicted], held-out image counts.
+  std::array<std::array<int, kEmotionCount>, kEmotionCount> held_out_confusion{};
+};
+
+class EmotionModel {
+ public:
+  EmotionModel(SvmFile file, EmotionFitInfo fit);
+  static Result<EmotionModel> load(const std::string& path);
+  Status save(const std::string& path) const;
+
+  // `features` from emotion_features(). Probabilities sum to 1. Thread-safe.
+  Emotions probabilities(const std::vector<float>& features) const;
+  // The most probable class index (0..kEmotionCount-1).
+  static int most_probable(const Emotions& e);
+
+  const EmotionFitInfo& fit() const { return fit_; }
+
+ private:
+  SvmFile file_;
+  EmotionFitInfo fit_;
+};
+
+}  // namespace toonface::tracker

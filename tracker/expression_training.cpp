@@ -1,0 +1,519 @@
+#include "tracker/expression_training.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <mutex>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <set>
+#include <sstream>
+#include <thread>
+
+namespace toonface::tracker {
+namespace {
+
+namespace fs = std::filesystem;
+
+// dlib's predictor was trained on faces of ~100-200 px; both data sets are
+// far smaller.
+constexpr int kWorkSidePx = 256;
+constexpr int kHeldOutEvery = 5;
+constexpr int kFolds = 5;
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+cv::Mat decode_gray(const std::string& bytes) {
+  return cv::imdecode(
+      cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data())),
+      cv::IMREAD_GRAYSCALE);
+}
+
+cv::Mat enlarge(const cv::Mat& gray) {
+  cv::Mat work;
+  cv::resize(gray, work, cv::Size(kWorkSidePx, kWorkSidePx), 0, 0, cv::INTER_CUBIC);
+  return work;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+double sigmoid(double x) {
+  return 1.0 / (1.0 + std::exp(-x));
+}
+
+// Maximum-likelihood a in p = sigmoid(a d) (no offset: 50 stays at d = 0).
+double fit_logistic_gain(const std::vector<double>& d, const std::vector<int>& y) {
+  double a = 1;
+  for (int iter = 0; iter < 50; ++iter) {
+    double g = 0, h = 0;
+    for (size_t i = 0; i < d.size(); ++i) {
+      const double p = sigmoid(a * d[i]);
+      g += (p - y[i]) * d[i];
+      h += p * (1 - p) * d[i] * d[i];
+    }
+    if (h < 1e-12) break;
+    const double step = g / h;
+    a = std::max(a - step, 1e-3);
+    if (std::abs(step) < 1e-6) break;
+  }
+  return a;
+}
+
+std::string kernel_name(SvmKernel k) {
+  return k == SvmKernel::kLinear ? "linear" : "rbf";
+}
+
+// The grid: linear C and RBF (C, gamma = g / feature count).
+std::vector<SvmParams> parameter_grid(int dims, const std::vector<double>& linear_c,
+                                      const std::vector<double>& rbf_c,
+                                      const std::vector<double>& rbf_g) {
+  std::vector<SvmParams> grid;
+  for (double c : linear_c) grid.push_back({SvmKernel::kLinear, c, 0, false});
+  for (double c : rbf_c) {
+    for (double g : rbf_g) grid.push_back({SvmKernel::kRbf, c, g / dims, false});
+  }
+  return grid;
+}
+
+struct CvResult {
+  SvmParams params;
+  double accuracy = 0;
+  std::vector<double> decision;  // out-of-fold, binary only, positive = labels()[0]
+  std::vector<int> first_label;  // the fold model's labels()[0]
+  std::vector<int> predicted;
+};
+
+// Every (parameter, fold) fit runs on one of `threads` workers.
+std::vector<CvResult> cross_validate(const std::vector<std::vector<float>>& x,
+                                     const std::vector<int>& y, const std::vector<int>& fold,
+                                     const std::vector<SvmParams>& grid, int threads,
+                                     const char* what) {
+  std::vector<CvResult> results(grid.size());
+  for (size_t g = 0; g < grid.size(); ++g) {
+    results[g].params = grid[g];
+    results[g].decision.assign(x.size(), 0);
+    results[g].first_label.assign(x.size(), 0);
+    results[g].predicted.assign(x.size(), -1);
+  }
+  const size_t jobs = grid.size() * kFolds;
+  std::atomic<size_t> next{0};
+  std::atomic<size_t> done{0};
+  std::mutex print;
+  auto worker = [&] {
+    for (size_t job; (job = next++) < jobs;) {
+      const size_t g = job / kFolds;
+      const int f = static_cast<int>(job % kFolds);
+      std::vector<std::vector<float>> train_x;
+      std::vector<int> train_y;
+      for (size_t i = 0; i < x.size(); ++i) {
+        if (fold[i] != f) train_x.push_back(x[i]), train_y.push_back(y[i]);
+      }
+      const SvmModel model = SvmModel::train(train_x, train_y, grid[g]);
+      const bool binary = model.class_count() == 2;
+      const int first = model.labels()[0];
+      for (size_t i = 0; i < x.size(); ++i) {
+        if (fold[i] != f) continue;
+        results[g].predicted[i] = model.predict(x[i]);
+        if (binary) results[g].decision[i] = model.decision_value(x[i]);
+        results[g].first_label[i] = first;
+      }
+      const size_t n = ++done;
+      std::lock_guard lock(print);
+      std::fprintf(stderr, "\rtrain %s: grid search %zu/%zu fits", what, n, jobs);
+      if (n == jobs) std::fprintf(stderr, "\n");
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::max(threads, 1); ++t) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  for (CvResult& r : results) {
+    int correct = 0;
+    for (size_t i = 0; i < x.size(); ++i) correct += r.predicted[i] == y[i];
+    r.accuracy = static_cast<double>(correct) / static_cast<double>(x.size());
+    std::fprintf(stderr, "train %s: %-6s C=%-7g gamma=%-10.3g CV accuracy %.4f\n", what,
+                 kernel_name(r.params.kernel).c_str(), r.params.c, r.params.gamma, r.accuracy);
+  }
+  return results;
+}
+
+Result<std::set<std::string>> read_dropped(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return Error{path + ": cannot open the carry-over list"};
+  std::set<std::string> dropped;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    std::string name;
+    fields >> name;
+    dropped.insert(name);
+  }
+  return dropped;
+}
+
+Result<std::vector<int>> read_smile_labels(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return Error{path + ": cannot open GENKI labels"};
+  std::vector<int> labels;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::istringstream fields(line);
+    int smile = -1;
+    if (!(fields >> smile) || (smile != 0 && smile != 1)) {
+      return Error{path + ": line " + std::to_string(labels.size() + 1) +
+                   " does not start with a 0/1 smile label"};
+    }
+    labels.push_back(smile);
+  }
+  return labels;
+}
+
+}  // namespace
+
+Result<std::vector<GenkiSample>> load_genki_samples(const std::string& genki_dir,
+                                                    FaceTracker& tracker, SplitPart part, int every,
+                                                    bool progress) {
+  const fs::path dir(genki_dir);
+  Result<std::vector<int>> labels = read_smile_labels((dir / "labels.txt").string());
+  if (!labels) return labels.error();
+  Result<std::set<std::string>> dropped = read_dropped((dir / "carryover_duplicates.txt").string());
+  if (!dropped) return dropped.error();
+  // Groups need every file's bytes, even when only some files are used.
+  std::map<std::string, int> first_with_bytes;
+  std::vector<GenkiSample> samples;
+  const int n = static_cast<int>(labels->size());
+  for (int i = 1; i <= n; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "file%04d.jpg", i);
+    if (dropped->count(name) != 0) continue;
+    const std::string path = (dir / name).string();
+    const std::string bytes = read_bytes(path);
+    if (bytes.empty()) return Error{path + ": missing or empty"};
+    const int group = first_with_bytes.emplace(bytes, i).first->second;
+    const bool held_out = group % kHeldOutEvery == 0;
+    if (part == SplitPart::kHeldOutOnly && !held_out) continue;
+    if (i % every != 0) continue;
+    const cv::Mat gray = decode_gray(bytes);
+    if (gray.empty()) return Error{path + ": cannot decode image"};
+    const cv::Mat work = enlarge(gray);
+    const std::vector<Face> faces = tracker.find_faces(work, true);
+    if (faces.empty()) continue;
+    GenkiSample s;
+    s.file_number = i;
+    s.smiling = (*labels)[static_cast<size_t>(i - 1)];
+    s.group = group;
+    s.held_out = held_out;
+    s.fold = (group / kHeldOutEvery) % kFolds;
+    s.yaw_deg = faces.front().pose.yaw_deg;
+    s.features = smile_features(work, faces.front().landmarks);
+    if (s.features.empty()) continue;
+    samples.push_back(std::move(s));
+    if (progress && i % 200 == 0) std::fprintf(stderr, "\rGENKI-4K: %d/%d pictures", i, n);
+  }
+  if (progress) std::fprintf(stderr, "\rGENKI-4K: %zu usable pictures\n", samples.size());
+  return samples;
+}
+
+Result<std::vector<CkSample>> load_ck_samples(const std::string& ck_dir, FaceTracker& tracker,
+                                              SplitPart part, bool progress) {
+  const fs::path dir(ck_dir);
+  const std::map<std::string, int> folders = {{"anger", 0}, {"disgust", 1}, {"fear", 2},
+                                              {"happy", 3}, {"sadness", 4}, {"surprise", 5}};
+  std::vector<CkSample> samples;
+  for (const auto& [folder, label] : folders) {
+    const fs::path sub = dir / folder;
+    std::error_code ec;
+    if (!fs::is_directory(sub, ec)) return Error{sub.string() + ": missing CK+48 class folder"};
+    for (const auto& entry : fs::directory_iterator(sub)) {
+      const std::string name = entry.path().filename().string();
+      if (entry.path().extension() != ".png") continue;
+      int subject = -1;
+      if (std::sscanf(name.c_str(), "S%d_", &subject) != 1) {
+        return Error{entry.path().string() + ": name does not start with S<subject>_"};
+      }
+      samples.push_back({entry.path().string(), label, subject, false, 0, {}});
+    }
+  }
+  std::sort(samples.begin(), samples.end(),
+            [](const CkSample& a, const CkSample& b) { return a.file < b.file; });
+  std::set<int> subjects;
+  for (const CkSample& s : samples) subjects.insert(s.subject);
+  std::map<int, int> rank;
+  for (int s : subjects) rank.emplace(s, static_cast<int>(rank.size()));
+  std::vector<CkSample> out;
+  size_t seen = 0;
+  for (CkSample& s : samples) {
+    ++seen;
+    const int r = rank.at(s.subject);
+    s.held_out = r % kHeldOutEvery == 0;
+    s.fold = (r / kHeldOutEvery) % kFolds;
+    if (part == SplitPart::kHeldOutOnly && !s.held_out) continue;
+    const cv::Mat gray = cv::imread(s.file, cv::IMREAD_GRAYSCALE);
+    if (gray.empty()) return Error{s.file + ": cannot decode image"};
+    const cv::Mat work = enlarge(gray);
+    // CK+48 crops are framed tighter than GENKI's, so the detector's own
+    // box is tried first.
+    std::vector<Face> faces = tracker.find_faces(work, false);
+    if (faces.empty()) faces = tracker.find_faces(work, true);
+    if (faces.empty()) continue;
+    s.features = emotion_features(work, faces.front().landmarks);
+    if (s.features.empty()) continue;
+    out.push_back(std::move(s));
+    if (progress && seen % 100 == 0)
+      std::fprintf(stderr, "\rCK+48: %zu/%zu pictures", seen, samples.size());
+  }
+  if (progress)
+    std::fprintf(stderr, "\rCK+48: %zu usable pictures of %zu subjects\n", out.size(),
+                 subjects.size());
+  return out;
+}
+
+double roc_auc(const std::vector<double>& scores, const std::vector<int>& labels) {
+  std::vector<size_t> order(scores.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return scores[a] < scores[b]; });
+  // Mann-Whitney U with average ranks for ties.
+  double rank_sum = 0;
+  double positives = 0;
+  for (size_t i = 0; i < order.size();) {
+    size_t j = i;
+    while (j < order.size() && scores[order[j]] == scores[order[i]]) ++j;
+    const double avg_rank = (static_cast<double>(i + j - 1)) / 2.0 + 1.0;
+    for (size_t k = i; k < j; ++k) {
+      if (labels[order[k]] == 1) rank_sum += avg_rank, positives += 1;
+    }
+    i = j;
+  }
+  const double negatives = static_cast<double>(scores.size()) - positives;
+  if (positives == 0 || negatives == 0) return 0.5;
+  return (rank_sum - positives * (positives + 1) / 2) / (positives * negatives);
+}
+
+SmileEvaluation evaluate_smile(const SmileModel& model, const std::vector<GenkiSample>& samples) {
+  SmileEvaluation e;
+  std::vector<double> scores;
+  std::vector<int> labels;
+  std::map<int, std::pair<int, double>> bins;
+  int correct = 0;
+  for (const GenkiSample& s : samples) {
+    const double score = model.score(s.features);
+    scores.push_back(score);
+    labels.push_back(s.smiling);
+    correct += (score >= 50) == (s.smiling == 1);
+    if (s.smiling == 0) {
+      auto& bin = bins[static_cast<int>(std::floor(s.yaw_deg / 10.0))];
+      bin.first += 1;
+      bin.second += score;
+    }
+  }
+  e.count = static_cast<int>(samples.size());
+  e.accuracy = e.count > 0 ? static_cast<double>(correct) / e.count : 0;
+  e.auc = roc_auc(scores, labels);
+  for (const auto& [bin, stats] : bins)
+    e.neutral_by_yaw.push_back({bin * 10.0, stats.first, stats.second / stats.first});
+  return e;
+}
+
+EmotionEvaluation evaluate_emotions(const EmotionModel& model,
+                                    const std::vector<CkSample>& samples) {
+  EmotionEvaluation e;
+  std::array<int, kEmotionCount> totals{};
+  int correct = 0;
+  std::vector<double> costs;
+  for (const CkSample& s : samples) {
+    const auto start = std::chrono::steady_clock::now();
+    const int predicted = EmotionModel::most_probable(model.probabilities(s.features));
+    costs.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count());
+    e.confusion[static_cast<size_t>(s.label)][static_cast<size_t>(predicted)] += 1;
+    totals[static_cast<size_t>(s.label)] += 1;
+    correct += predicted == s.label;
+  }
+  e.count = static_cast<int>(samples.size());
+  e.accuracy = e.count > 0 ? static_cast<double>(correct) / e.count : 0;
+  for (size_t c = 0; c < kEmotionCount; ++c)
+    e.class_accuracy[c] = totals[c] > 0 ? static_cast<double>(e.confusion[c][c]) / totals[c] : 0;
+  e.median_cost_ms = median(costs);
+  return e;
+}
+
+Result<SmileFitInfo> train_smile_model(const std::string& genki_dir, const std::string& out_path,
+                                       const TrainingOptions& options) {
+  TrackerSettings settings;
+  settings.pose_model_path = options.pose_model_path;
+  Result<std::unique_ptr<FaceTracker>> tracker = FaceTracker::create(settings);
+  if (!tracker) return tracker.error();
+  Result<std::vector<GenkiSample>> samples =
+      load_genki_samples(genki_dir, **tracker, SplitPart::kAll, 1, true);
+  if (!samples) return samples.error();
+  std::vector<std::vector<float>> raw_train;
+  std::vector<int> y, fold;
+  std::vector<GenkiSample> held_out;
+  for (GenkiSample& s : *samples) {
+    if (s.held_out) {
+      held_out.push_back(s);
+      continue;
+    }
+    raw_train.push_back(s.features);
+    y.push_back(s.smiling);
+    fold.push_back(s.fold);
+  }
+  if (raw_train.size() < 100 || held_out.empty())
+    return Error{genki_dir + ": too few usable pictures (" + std::to_string(raw_train.size()) +
+                 ")"};
+  const Standardizer scaling = Standardizer::fit(raw_train);
+  std::vector<std::vector<float>> x;
+  for (const auto& r : raw_train) x.push_back(scaling.apply(r));
+  const int dims = static_cast<int>(x.front().size());
+  std::fprintf(stderr, "train smile: %zu training pictures, %zu held out, %d features\n", x.size(),
+               held_out.size(), dims);
+
+  const std::vector<CvResult> cv =
+      cross_validate(x, y, fold, parameter_grid(dims, {0.001, 0.01}, {1, 4, 16}, {0.25, 1, 4}),
+                     options.threads, "smile");
+  const CvResult& top = *std::max_element(
+      cv.begin(), cv.end(),
+      [](const CvResult& a, const CvResult& b) { return a.accuracy < b.accuracy; });
+  // A linear model within half a point of the best costs one dot product per
+  // frame instead of ~1000 kernel evaluations and its file is one vector.
+  const CvResult* chosen = &top;
+  for (const CvResult& r : cv) {
+    if (r.params.kernel == SvmKernel::kLinear && r.accuracy >= top.accuracy - 0.005 &&
+        (chosen->params.kernel != SvmKernel::kLinear || r.accuracy > chosen->accuracy))
+      chosen = &r;
+  }
+  const CvResult& best = *chosen;
+  // Out-of-fold decision values, oriented so positive = smiling.
+  std::vector<double> oof(x.size());
+  for (size_t i = 0; i < x.size(); ++i)
+    oof[i] = best.first_label[i] == 1 ? best.decision[i] : -best.decision[i];
+  const double gain = fit_logistic_gain(oof, y);
+
+  std::fprintf(stderr, "train smile: refitting %s C=%g gamma=%g on all %zu training pictures\n",
+               kernel_name(best.params.kernel).c_str(), best.params.c, best.params.gamma, x.size());
+  SmileFitInfo fit;
+  fit.kernel = kernel_name(best.params.kernel);
+  fit.c = best.params.c;
+  fit.gamma = best.params.gamma;
+  fit.train_count = static_cast<int>(x.size());
+  fit.held_out_count = static_cast<int>(held_out.size());
+  fit.cv_accuracy = best.accuracy;
+  std::ostringstream description;
+  description << "GENKI-4K: " << samples->size()
+              << " usable crops (carry-over duplicates dropped), enlarged to 256 px, dlib "
+                 "landmarks in the mapped crop box; held out: duplicate groups whose first file "
+                 "number is a multiple of 5; CV folds: (group / 5) % 5";
+  fit.data_description = description.str();
+  const SvmModel svm = best.params.kernel == SvmKernel::kLinear
+                           ? SvmModel::train(x, y, best.params).collapsed_linear(dims)
+                           : SvmModel::train(x, y, best.params);
+  {
+    SmileModel trained(SvmFile{smile_feature_layout(), scaling, svm, {}}, gain, fit);
+    if (Status saved = trained.save(out_path); !saved) return saved.error();
+  }
+  // Metrics of the model as written (support vectors rounded), then stored.
+  Result<SmileModel> written = SmileModel::load(out_path);
+  if (!written) return written.error();
+  const SmileEvaluation eval = evaluate_smile(*written, held_out);
+  fit.held_out_accuracy = eval.accuracy;
+  fit.held_out_auc = eval.auc;
+  SmileModel final_model(SvmFile{smile_feature_layout(), scaling, svm, {}}, gain, fit);
+  if (Status saved = final_model.save(out_path); !saved) return saved.error();
+  std::fprintf(stderr,
+               "train smile: %d support vectors, logistic gain %.3f; held-out accuracy %.4f, "
+               "AUC %.4f (%d pictures); wrote %s\n",
+               final_model.support_vector_count(), gain, eval.accuracy, eval.auc, eval.count,
+               out_path.c_str());
+  return fit;
+}
+
+Result<EmotionFitInfo> train_emotion_model(const std::string& ck_dir, const std::string& out_path,
+                                           const TrainingOptions& options) {
+  TrackerSettings settings;
+  settings.pose_model_path = options.pose_model_path;
+  Result<std::unique_ptr<FaceTracker>> tracker = FaceTracker::create(settings);
+  if (!tracker) return tracker.error();
+  Result<std::vector<CkSample>> samples = load_ck_samples(ck_dir, **tracker, SplitPart::kAll, true);
+  if (!samples) return samples.error();
+  std::vector<std::vector<float>> raw_train;
+  std::vector<int> y, fold;
+  std::vector<CkSample> held_out;
+  std::set<int> train_subjects, held_subjects;
+  for (CkSample& s : *samples) {
+    if (s.held_out) {
+      held_subjects.insert(s.subject);
+      held_out.push_back(s);
+      continue;
+    }
+    train_subjects.insert(s.subject);
+    raw_train.push_back(s.features);
+    y.push_back(s.label);
+    fold.push_back(s.fold);
+  }
+  if (raw_train.size() < 60 || held_out.empty())
+    return Error{ck_dir + ": too few usable pictures (" + std::to_string(raw_train.size()) + ")"};
+  const Standardizer scaling = Standardizer::fit(raw_train);
+  std::vector<std::vector<float>> x;
+  for (const auto& r : raw_train) x.push_back(scaling.apply(r));
+  const int dims = static_cast<int>(x.front().size());
+  std::fprintf(stderr,
+               "train emotions: %zu training pictures (%zu subjects), %zu held out (%zu "
+               "subjects), %d features\n",
+               x.size(), train_subjects.size(), held_out.size(), held_subjects.size(), dims);
+  const std::vector<CvResult> cv = cross_validate(
+      x, y, fold, parameter_grid(dims, {0.001, 0.01}, {1, 10}, {1}), options.threads, "emotions");
+  const CvResult& best = *std::max_element(
+      cv.begin(), cv.end(),
+      [](const CvResult& a, const CvResult& b) { return a.accuracy < b.accuracy; });
+  SvmParams params = best.params;
+  params.probability = true;
+  EmotionFitInfo fit;
+  fit.kernel = kernel_name(params.kernel);
+  fit.c = params.c;
+  fit.gamma = params.gamma;
+  fit.train_count = static_cast<int>(x.size());
+  fit.held_out_count = static_cast<int>(held_out.size());
+  fit.cv_accuracy = best.accuracy;
+  std::ostringstream description;
+  description << "CK+48 without contempt: " << samples->size() << " usable crops of "
+              << train_subjects.size() + held_subjects.size()
+              << " subjects, enlarged to 256 px, dlib landmarks (detector box, else the mapped "
+                 "crop box); held out: every 5th subject (S###) in sorted order; CV folds by "
+                 "subject";
+  fit.data_description = description.str();
+  std::fprintf(stderr, "train emotions: refitting %s C=%g gamma=%g with probabilities\n",
+               fit.kernel.c_str(), fit.c, fit.gamma);
+  const SvmModel svm = SvmModel::train(x, y, params);
+  {
+    EmotionModel trained(SvmFile{emotion_feature_layout(), scaling, svm, {}}, fit);
+    if (Status saved = trained.save(out_path); !saved) return saved.error();
+  }
+  Result<EmotionModel> written = EmotionModel::load(out_path);
+  if (!written) return written.error();
+  const EmotionEvaluation eval = evaluate_emotions(*written, held_out);
+  fit.held_out_accuracy = eval.accuracy;
+  fit.held_out_class_accuracy = eval.class_accuracy;
+  fit.held_out_confusion = eval.confusion;
+  EmotionModel final_model(SvmFile{emotion_feature_layout(), scaling, svm, {}}, fit);
+  if (Status saved = final_model.save(out_path); !saved) return saved.error();
+  std::fprintf(stderr, "train emotions: held-out accuracy %.4f (%d pictures); wrote %s\n",
+               eval.accuracy, eval.count, out_path.c_str());
+  return fit;
+}
+
+}  // namespace toonface::tracker

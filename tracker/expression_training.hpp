@@ -1,0 +1,92 @@
+// Training and evaluation of the smile (GENKI-4K) and emotion (CK+48)
+// classifiers. The data readers are shared by the training command, the
+// eval command and the tests so that all three see the same split.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "common/result.hpp"
+#include "tracker/emotion_model.hpp"
+#include "tracker/face_tracker.hpp"
+#include "tracker/smile_model.hpp"
+
+namespace toonface::tracker {
+
+// One GENKI-4K crop after landmark fitting.
+struct GenkiSample {
+  int file_number = 0;  // fileNNNN.jpg
+  int smiling = 0;      // the label: 1 smiling, 0 not
+  // Smallest file number with identical bytes: duplicates share a group and
+  // so a side of the split.
+  int group = 0;
+  bool held_out = false;        // group % 5 == 0, the fixed 20% test split
+  int fold = 0;                 // 0..4 for cross-validation on the training part
+  double yaw_deg = 0;           // the tracker's estimate (models/pose_geometric.json)
+  std::vector<float> features;  // smile_features()
+};
+
+enum class SplitPart { kAll, kHeldOutOnly };
+
+// Reads genki_dir (fileNNNN.jpg, labels.txt, carryover_duplicates.txt, whose
+// files are dropped), enlarges each 64 px crop to 256 px and fits landmarks
+// with find_faces(assume_face). `every`: use every n-th file only (tests).
+// Prints progress to stderr when `progress`. Errors name the file at fault.
+Result<std::vector<GenkiSample>> load_genki_samples(const std::string& genki_dir,
+                                                    FaceTracker& tracker, SplitPart part,
+                                                    int every = 1, bool progress = false);
+
+// One CK+48 image (contempt is dropped: the emotion rig has no contempt).
+struct CkSample {
+  std::string file;
+  int label = 0;          // index into kEmotionNames
+  int subject = 0;        // S### of the file name
+  bool held_out = false;  // every 5th subject in sorted order
+  int fold = 0;
+  std::vector<float> features;  // emotion_features()
+};
+Result<std::vector<CkSample>> load_ck_samples(const std::string& ck_dir, FaceTracker& tracker,
+                                              SplitPart part, bool progress = false);
+
+// Area under the ROC curve of `scores` for binary `labels` (ties count 1/2).
+double roc_auc(const std::vector<double>& scores, const std::vector<int>& labels);
+
+struct SmileEvaluation {
+  int count = 0;
+  double accuracy = 0;  // score >= 50 counts as smiling
+  double auc = 0;
+  struct YawBin {
+    double low_deg = 0;
+    int count = 0;
+    double mean_score = 0;  // of the bin's non-smiling faces
+  };
+  std::vector<YawBin> neutral_by_yaw;  // 10-degree bins
+};
+// Requires samples with features.
+SmileEvaluation evaluate_smile(const SmileModel& model, const std::vector<GenkiSample>& samples);
+
+struct EmotionEvaluation {
+  int count = 0;
+  double accuracy = 0;
+  std::array<double, kEmotionCount> class_accuracy{};
+  std::array<std::array<int, kEmotionCount>, kEmotionCount> confusion{};  // [true][predicted]
+  double median_cost_ms = 0;
+};
+EmotionEvaluation evaluate_emotions(const EmotionModel& model,
+                                    const std::vector<CkSample>& samples);
+
+struct TrainingOptions {
+  int threads = 2;              // parallel grid-search fits
+  std::string pose_model_path;  // for the yaw recorded with GENKI samples
+};
+
+// Grid search (kernel, C, gamma) by 5-fold CV on the training part, refit on
+// it, logistic calibration from the out-of-fold decision values, held-out
+// metrics measured on the model as written. Prints progress to stderr.
+// Takes about two minutes on two cores.
+Result<SmileFitInfo> train_smile_model(const std::string& genki_dir, const std::string& out_path,
+                                       const TrainingOptions& options);
+Result<EmotionFitInfo> train_emotion_model(const std::string& ck_dir, const std::string& out_path,
+                                           const TrainingOptions& options);
+
+}  // namespace toonface::tracker

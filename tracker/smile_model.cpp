@@ -1,0 +1,68 @@
+#include "tracker/smile_model.hpp"
+
+#include <cmath>
+
+namespace toonface::tracker {
+
+SmileModel::SmileModel(SvmFile file, double logistic_gain, SmileFitInfo fit)
+    : file_(std::move(file)), logistic_gain_(logistic_gain), fit_(std::move(fit)) {
+  const std::vector<int> labels = file_.svm.labels();
+  TOONFACE_CHECK(labels.size() == 2, "smile model must be binary");
+  sign_ = labels[0] == 1 ? 1.0 : -1.0;
+}
+
+Result<SmileModel> SmileModel::load(const std::string& path) {
+  Result<SvmFile> file =
+      load_svm_file(path, kSmileModelFormat, kSmileModelVersion, smile_feature_layout());
+  if (!file) return file.error();
+  try {
+    const nlohmann::json& m = file->fields;
+    SmileFitInfo fit;
+    fit.data_description = m.at("data").get<std::string>();
+    fit.kernel = m.at("kernel").get<std::string>();
+    fit.c = m.at("c").get<double>();
+    fit.gamma = m.at("gamma").get<double>();
+    fit.train_count = m.at("train_count").get<int>();
+    fit.held_out_count = m.at("held_out_count").get<int>();
+    fit.cv_accuracy = m.at("cv_accuracy").get<double>();
+    fit.held_out_accuracy = m.at("held_out_accuracy").get<double>();
+    fit.held_out_auc = m.at("held_out_auc").get<double>();
+    const double gain = m.at("logistic_gain").get<double>();
+    if (!(gain > 0)) return Error{path + ": logistic_gain must be > 0"};
+    const std::vector<int> labels = file->svm.labels();
+    if (labels.size() != 2 || (labels[0] != 0 && labels[0] != 1) || labels[0] + labels[1] != 1) {
+      return Error{path + ": the libsvm model must have the two labels 0 and 1"};
+    }
+    return SmileModel(std::move(file).value(), gain, std::move(fit));
+  } catch (const nlohmann::json::exception& e) {
+    return Error{path + ": malformed smile model fields (" + e.what() + ")"};
+  }
+}
+
+Status SmileModel::save(const std::string& path) const {
+  SvmFile out = file_;
+  out.fields = {
+      {"data", fit_.data_description},
+      {"kernel", fit_.kernel},
+      {"c", fit_.c},
+      {"gamma", fit_.gamma},
+      {"train_count", fit_.train_count},
+      {"held_out_count", fit_.held_out_count},
+      {"cv_accuracy", fit_.cv_accuracy},
+      {"held_out_accuracy", fit_.held_out_accuracy},
+      {"held_out_auc", fit_.held_out_auc},
+      {"logistic_gain", logistic_gain_},
+      {"score", "100 / (1 + exp(-logistic_gain * d)), d = SVM decision value, > 0 smiling"},
+  };
+  return save_svm_file(path, kSmileModelFormat, kSmileModelVersion, out);
+}
+
+double SmileModel::decision_value(const std::vector<float>& features) const {
+  return sign_ * file_.svm.decision_value(file_.scaling.apply(features));
+}
+
+double SmileModel::score(const std::vector<float>& features) const {
+  return 100.0 / (1.0 + std::exp(-logistic_gain_ * decision_value(features)));
+}
+
+}  // namespace toonface::tracker

@@ -1,0 +1,58 @@
+// The smile classifier: a libsvm C-SVC on smile_features(), trained on
+// GENKI-4K by smile_training.hpp, with its decision value mapped to the
+// seed paper's 0 (neutral) .. 100 (laugh) scale by a logistic whose 50 is
+// the SVM's decision boundary. File: "toonface-smile-svm" version 1.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "common/result.hpp"
+#include "tracker/svm_model_file.hpp"
+
+namespace toonface::tracker {
+
+inline constexpr const char* kSmileModelFormat = "toonface-smile-svm";
+inline constexpr int kSmileModelVersion = 1;
+
+// What the trainer measured, stored in the file so a test can check that the
+// committed model still reproduces it.
+struct SmileFitInfo {
+  std::string data_description;
+  std::string kernel;  // "linear" or "rbf"
+  double c = 0;
+  double gamma = 0;
+  int train_count = 0;
+  int held_out_count = 0;
+  double cv_accuracy = 0;  // 5-fold, on the training part, chosen parameters
+  double held_out_accuracy = 0;
+  double held_out_auc = 0;
+};
+
+class SmileModel {
+ public:
+  // logistic_gain > 0: score = 100 / (1 + exp(-gain * d)), d > 0 for smiles.
+  SmileModel(SvmFile file, double logistic_gain, SmileFitInfo fit);
+
+  // Errors name the file: unreadable, wrong format/version, feature layout or
+  // count differing from smile_feature_layout(), malformed fields.
+  static Result<SmileModel> load(const std::string& path);
+  Status save(const std::string& path) const;
+
+  // `features` from smile_features(). Positive: smiling. Thread-safe.
+  double decision_value(const std::vector<float>& features) const;
+  // 0..100, 50 at the decision boundary, increasing with decision_value.
+  double score(const std::vector<float>& features) const;
+
+  const SmileFitInfo& fit() const { return fit_; }
+  double logistic_gain() const { return logistic_gain_; }
+  int support_vector_count() const { return file_.svm.support_vector_count(); }
+
+ private:
+  SvmFile file_;
+  double logistic_gain_;
+  SmileFitInfo fit_;
+  double sign_;  // +1 when libsvm's first label is "smiling" (1)
+};
+
+}  // namespace toonface::tracker

@@ -1,0 +1,225 @@
+#include "tracker/svm_model.hpp"
+
+#include <libsvm/svm.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <mutex>
+#include <sstream>
+
+#include "common/check.hpp"
+
+namespace toonface::tracker {
+
+struct SvmModel::Storage {
+  svm_model* model = nullptr;
+  // A trained model's support vectors point into the training nodes.
+  std::vector<svm_node> training_nodes;
+  ~Storage() {
+    if (model != nullptr) svm_free_and_destroy_model(&model);
+  }
+};
+
+namespace {
+
+void quiet(const char*) {}
+
+void silence_libsvm() {
+  static std::once_flag once;
+  std::call_once(once, [] { svm_set_print_string_function(&quiet); });
+}
+
+std::vector<svm_node> dense_nodes(std::span<const float> x) {
+  std::vector<svm_node> nodes(x.size() + 1);
+  for (size_t i = 0; i < x.size(); ++i) {
+    nodes[i].index = static_cast<int>(i) + 1;
+    nodes[i].value = x[i];
+  }
+  nodes[x.size()].index = -1;
+  return nodes;
+}
+
+// libsvm reads and writes models only by path; an anonymous in-memory file
+// avoids temporary files in shared folders.
+class MemoryFile {
+ public:
+  MemoryFile() : fd_(memfd_create("toonface-svm", 0)) {}
+  ~MemoryFile() {
+    if (fd_ >= 0) close(fd_);
+  }
+  MemoryFile(const MemoryFile&) = delete;
+  MemoryFile& operator=(const MemoryFile&) = delete;
+  bool ok() const { return fd_ >= 0; }
+  std::string path() const { return "/proc/self/fd/" + std::to_string(fd_); }
+  bool write_all(const std::string& text) const {
+    size_t done = 0;
+    while (done < text.size()) {
+      const ssize_t n = ::write(fd_, text.data() + done, text.size() - done);
+      if (n <= 0) return false;
+      done += static_cast<size_t>(n);
+    }
+    return true;
+  }
+  std::string read_all() const {
+    std::string text;
+    char buffer[1 << 16];
+    ::lseek(fd_, 0, SEEK_SET);
+    for (ssize_t n; (n = ::read(fd_, buffer, sizeof buffer)) > 0;)
+      text.append(buffer, static_cast<size_t>(n));
+    return text;
+  }
+
+ private:
+  int fd_;
+};
+
+std::string round_support_vectors(const std::string& text, int digits, int coef_count) {
+  std::istringstream in(text);
+  std::ostringstream out;
+  std::string line;
+  bool in_vectors = false;
+  while (std::getline(in, line)) {
+    if (!in_vectors) {
+      out << line << '\n';
+      in_vectors = line == "SV";
+      continue;
+    }
+    std::istringstream tokens(line);
+    std::string token;
+    for (int i = 0; i < coef_count && tokens >> token; ++i) out << token << ' ';
+    while (tokens >> token) {
+      const size_t colon = token.find(':');
+      char value[32];
+      std::snprintf(value, sizeof value, "%.*g", digits, std::stod(token.substr(colon + 1)));
+      out << token.substr(0, colon) << ':' << value << ' ';
+    }
+    out << '\n';
+  }
+  return out.str();
+}
+
+}  // namespace
+
+SvmModel SvmModel::train(const std::vector<std::vector<float>>& features,
+                         const std::vector<int>& labels, const SvmParams& params) {
+  TOONFACE_CHECK(features.size() == labels.size() && features.size() >= 2,
+                 "SvmModel::train needs one label per row and at least two rows");
+  silence_libsvm();
+  const size_t dims = features.front().size();
+  auto storage = std::make_shared<Storage>();
+  storage->training_nodes.resize(features.size() * (dims + 1));
+  std::vector<svm_node*> rows(features.size());
+  std::vector<double> y(features.size());
+  for (size_t r = 0; r < features.size(); ++r) {
+    TOONFACE_CHECK(features[r].size() == dims, "SvmModel::train: rows differ in length");
+    svm_node* row = &storage->training_nodes[r * (dims + 1)];
+    for (size_t i = 0; i < dims; ++i) row[i] = {static_cast<int>(i) + 1, features[r][i]};
+    row[dims].index = -1;
+    rows[r] = row;
+    y[r] = labels[r];
+  }
+  svm_problem problem{};
+  problem.l = static_cast<int>(features.size());
+  problem.y = y.data();
+  problem.x = rows.data();
+  svm_parameter p{};
+  p.svm_type = C_SVC;
+  p.kernel_type = params.kernel == SvmKernel::kLinear ? LINEAR : RBF;
+  p.gamma = params.gamma;
+  p.C = params.c;
+  p.cache_size = 200;
+  p.eps = 1e-3;
+  p.shrinking = 1;
+  p.probability = params.probability ? 1 : 0;
+  const char* invalid = svm_check_parameter(&problem, &p);
+  TOONFACE_CHECK(invalid == nullptr, std::string("libsvm parameters: ") + (invalid ? invalid : ""));
+  storage->model = svm_train(&problem, &p);
+  // svm_train copies the parameters but keeps pointers into the nodes only.
+  return SvmModel(std::move(storage));
+}
+
+Result<SvmModel> SvmModel::from_text(const std::string& text, const std::string& source) {
+  MemoryFile file;
+  if (!file.ok() || !file.write_all(text))
+    return Error{source + ": cannot buffer the libsvm model"};
+  auto storage = std::make_shared<Storage>();
+  storage->model = svm_load_model(file.path().c_str());
+  if (storage->model == nullptr)
+    return Error{source + ": the embedded libsvm model does not parse"};
+  return SvmModel(std::move(storage));
+}
+
+std::string SvmModel::to_text(int significant_digits) const {
+  MemoryFile file;
+  TOONFACE_CHECK(file.ok(), "memfd_create failed");
+  TOONFACE_CHECK(svm_save_model(file.path().c_str(), raw()) == 0, "svm_save_model failed");
+  return round_support_vectors(file.read_all(), significant_digits, class_count() - 1);
+}
+
+SvmModel SvmModel::collapsed_linear(int dims) const {
+  const svm_model* m = raw();
+  TOONFACE_CHECK(m->param.kernel_type == LINEAR && m->nr_class == 2,
+                 "collapsed_linear needs a binary linear model");
+  std::vector<double> w(static_cast<size_t>(dims), 0.0);
+  for (int i = 0; i < m->l; ++i) {
+    for (const svm_node* n = m->SV[i]; n->index != -1; ++n) {
+      if (n->index >= 1 && n->index <= dims)
+        w[static_cast<size_t>(n->index - 1)] += m->sv_coef[0][i] * n->value;
+    }
+  }
+  std::ostringstream text;
+  text.precision(17);
+  text << "svm_type c_svc\nkernel_type linear\nnr_class 2\ntotal_sv 1\nrho " << m->rho[0]
+       << "\nlabel " << m->label[0] << ' ' << m->label[1] << "\nnr_sv 1 0\nSV\n1 ";
+  for (int i = 0; i < dims; ++i) text << i + 1 << ':' << w[static_cast<size_t>(i)] << ' ';
+  text << '\n';
+  Result<SvmModel> collapsed = from_text(text.str(), "collapsed linear model");
+  TOONFACE_CHECK(collapsed.ok(), "collapsed linear model does not parse");
+  return std::move(collapsed).value();
+}
+
+const svm_model* SvmModel::raw() const {
+  return storage_->model;
+}
+
+int SvmModel::class_count() const {
+  return svm_get_nr_class(raw());
+}
+
+std::vector<int> SvmModel::labels() const {
+  std::vector<int> out(static_cast<size_t>(class_count()));
+  svm_get_labels(raw(), out.data());
+  return out;
+}
+
+int SvmModel::support_vector_count() const {
+  return svm_get_nr_sv(raw());
+}
+
+bool SvmModel::has_probability() const {
+  return svm_check_probability_model(raw()) != 0;
+}
+
+double SvmModel::decision_value(std::span<const float> x) const {
+  TOONFACE_CHECK(class_count() == 2, "decision_value needs a binary model");
+  const std::vector<svm_node> nodes = dense_nodes(x);
+  double value = 0;
+  svm_predict_values(raw(), nodes.data(), &value);
+  return value;
+}
+
+int SvmModel::predict(std::span<const float> x) const {
+  const std::vector<svm_node> nodes = dense_nodes(x);
+  return static_cast<int>(svm_predict(raw(), nodes.data()));
+}
+
+std::vector<double> SvmModel::probabilities(std::span<const float> x) const {
+  TOONFACE_CHECK(has_probability(), "probabilities() on a model without a probability model");
+  const std::vector<svm_node> nodes = dense_nodes(x);
+  std::vector<double> out(static_cast<size_t>(class_count()));
+  svm_predict_probability(raw(), nodes.data(), out.data());
+  return out;
+}
+
+}  // namespace toonface::tracker
