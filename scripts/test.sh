@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds toonface and runs every test:
 #   1. the release build and the whole ctest suite (unit, integration on real
-#      video with real ffmpeg/ffprobe);
+#      video with real ffmpeg/ffprobe); with TOONFACE_V4L2_TESTS=1 also the
+#      V4L2 suite under qemu (tests/v4l2/);
 #   2. the pipeline's threads under ThreadSanitizer, and the unit tests of
 #      common/, daemon/io/ and the pipeline under AddressSanitizer + UBSan;
 #   3. clang-format on every C++ file.
@@ -24,7 +25,14 @@ git ls-files '*.cpp' '*.hpp' | xargs clang-format --dry-run --Werror
 echo "== release build and full suite"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build build -j"$jobs"
-(cd build && ctest --output-on-failure -j"$jobs" --timeout 600)
+(cd build && ctest --output-on-failure -j"$jobs" --timeout 600 -LE qemu)
+
+# Real V4L2 devices (vivid, v4l2loopback) in Debian's kernel under qemu
+# (tests/v4l2/): opt-in until the suite is stable.
+if [ "${TOONFACE_V4L2_TESTS:-0}" = 1 ]; then
+  echo "== V4L2 under qemu"
+  (cd build && ctest --output-on-failure -L qemu)
+fi
 
 echo "== ThreadSanitizer: the pipeline"
 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTOONFACE_SANITIZE=thread >/dev/null

@@ -23,7 +23,27 @@ for m in $(cat /modules.list); do
 done
 mount -t 9p -o trans=virtio,version=9p2000.L,ro,msize=262144,cache=loose hostroot /host ||
   fatal "cannot mount the host root over virtio-9p"
+# The guest's /tmp must be writable, but the checkout, the build tree or the
+# data may live under the host's /tmp (CI clones there): keep those folders
+# visible by binding them back over the tmpfs.
+kept=""
+n=0
+for dir in "$TF_SOURCE" "$TF_BUILD" "$TF_DATA" "$TF_REFS" "$TF_MODULES"; do
+  case "$dir" in
+    /tmp/*)
+      n=$((n + 1))
+      mkdir -p "/keep/$n"
+      mount --bind "/host$dir" "/keep/$n" || fatal "cannot keep $dir"
+      kept="$kept $n:$dir"
+      ;;
+  esac
+done
 mount -t tmpfs -o size=1024m tmp /host/tmp || fatal "cannot mount tmpfs on /tmp"
+for entry in $kept; do
+  dir="${entry#*:}"
+  mkdir -p "/host$dir"
+  mount --bind "/keep/${entry%%:*}" "/host$dir" || fatal "cannot restore $dir"
+done
 mount -t tmpfs run /host/run
 mount --bind /dev /host/dev
 mkdir -p /dev/shm && mount -t tmpfs shm /host/dev/shm

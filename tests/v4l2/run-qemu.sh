@@ -19,15 +19,15 @@ die() {
 }
 
 [ $# -ge 1 ] || die "usage: run-qemu.sh BUILD_DIR [TEST...]"
-build=$(cd "$1" && pwd) || die "no build dir $1"
+build=$(cd "$1" && pwd -P) || die "no build dir $1"
 shift
 tests="${*:-all}"
 here=$(cd "$(dirname "$0")" && pwd)
-source_dir=$(cd "$here/../.." && pwd)
+source_dir=$(cd "$here/../.." && pwd -P)
 cache="${TF_V4L2_CACHE:-$build/v4l2-cache}"
 timeout_s="${TF_V4L2_TIMEOUT_S:-270}"
 data="${TOONFACE_DATA:-$source_dir/../shared/data}"
-[ -d "$data" ] && data=$(cd "$data" && pwd)
+[ -d "$data" ] && data=$(cd "$data" && pwd -P)
 
 for tool in qemu-system-x86_64 busybox gzip timeout ffmpeg v4l2-ctl v4l2-compliance modprobe; do
   command -v "$tool" >/dev/null || die "$tool not found (run scripts/install-deps.sh)"
