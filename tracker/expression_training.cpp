@@ -16,6 +16,8 @@
 #include <sstream>
 #include <thread>
 
+#include "tracker/genki_files.hpp"
+
 namespace toonface::tracker {
 namespace {
 
@@ -26,11 +28,6 @@ namespace fs = std::filesystem;
 constexpr int kWorkSidePx = 256;
 constexpr int kHeldOutEvery = 5;
 constexpr int kFolds = 5;
-
-std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 cv::Mat decode_gray(const std::string& bytes) {
   return cv::imdecode(
@@ -149,21 +146,6 @@ std::vector<CvResult> cross_validate(const std::vector<std::vector<float>>& x,
   return results;
 }
 
-Result<std::set<std::string>> read_dropped(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return Error{path + ": cannot open the carry-over list"};
-  std::set<std::string> dropped;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream fields(line);
-    std::string name;
-    fields >> name;
-    dropped.insert(name);
-  }
-  return dropped;
-}
-
 Result<std::vector<int>> read_smile_labels(const std::string& path) {
   std::ifstream in(path);
   if (!in) return Error{path + ": cannot open GENKI labels"};
@@ -190,7 +172,8 @@ Result<std::vector<GenkiSample>> load_genki_samples(const std::string& genki_dir
   const fs::path dir(genki_dir);
   Result<std::vector<int>> labels = read_smile_labels((dir / "labels.txt").string());
   if (!labels) return labels.error();
-  Result<std::set<std::string>> dropped = read_dropped((dir / "carryover_duplicates.txt").string());
+  Result<std::set<std::string>> dropped =
+      read_genki_carryovers((dir / "carryover_duplicates.txt").string());
   if (!dropped) return dropped.error();
   // Groups need every file's bytes, even when only some files are used.
   std::map<std::string, int> first_with_bytes;
@@ -201,7 +184,7 @@ Result<std::vector<GenkiSample>> load_genki_samples(const std::string& genki_dir
     std::snprintf(name, sizeof name, "file%04d.jpg", i);
     if (dropped->count(name) != 0) continue;
     const std::string path = (dir / name).string();
-    const std::string bytes = read_bytes(path);
+    const std::string bytes = read_file_bytes(path);
     if (bytes.empty()) return Error{path + ": missing or empty"};
     const int group = first_with_bytes.emplace(bytes, i).first->second;
     const bool held_out = group % kHeldOutEvery == 0;

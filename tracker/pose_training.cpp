@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "tracker/face_tracker.hpp"
+#include "tracker/genki_files.hpp"
 
 namespace toonface::tracker {
 namespace {
@@ -48,27 +49,6 @@ Result<std::vector<Label>> read_labels(const std::string& path) {
     labels.push_back(label);
   }
   return labels;
-}
-
-// File names (file0019.jpg) in the first column; '#' lines are comments.
-Result<std::set<std::string>> read_dropped(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return Error{path + ": cannot open the carry-over list"};
-  std::set<std::string> dropped;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream fields(line);
-    std::string name;
-    fields >> name;
-    dropped.insert(name);
-  }
-  return dropped;
-}
-
-std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 double pearson(const std::vector<double>& a, const std::vector<double>& b) {
@@ -107,7 +87,8 @@ Result<PoseFitInfo> train_pose_model(const std::string& genki_dir, const std::st
   const fs::path dir(genki_dir);
   Result<std::vector<Label>> labels = read_labels((dir / "labels.txt").string());
   if (!labels) return labels.error();
-  Result<std::set<std::string>> dropped = read_dropped((dir / "carryover_duplicates.txt").string());
+  Result<std::set<std::string>> dropped =
+      read_genki_carryovers((dir / "carryover_duplicates.txt").string());
   if (!dropped) return dropped.error();
 
   TrackerSettings settings;
@@ -126,7 +107,7 @@ Result<PoseFitInfo> train_pose_model(const std::string& genki_dir, const std::st
     std::snprintf(name, sizeof name, "file%04d.jpg", i);
     if (dropped->count(name) != 0) continue;
     const std::string path = (dir / name).string();
-    const std::string bytes = read_bytes(path);
+    const std::string bytes = read_file_bytes(path);
     if (bytes.empty()) {
       ++missing;
       continue;

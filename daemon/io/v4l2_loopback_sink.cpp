@@ -13,21 +13,10 @@
 #include "common/check.hpp"
 #include "daemon/io/av_util.hpp"
 #include "daemon/io/sink_factories.hpp"
+#include "daemon/io/v4l2_util.hpp"
 
 namespace toonface::io::detail {
 namespace {
-
-int xioctl(int fd, unsigned long request, void* arg) {
-  int rc;
-  do {
-    rc = ::ioctl(fd, request, arg);
-  } while (rc == -1 && errno == EINTR);
-  return rc;
-}
-
-std::string errno_string(int err) {
-  return std::strerror(err);
-}
 
 class V4l2LoopbackSink final : public FrameSink {
  public:

@@ -18,26 +18,17 @@
 #include "common/check.hpp"
 #include "daemon/io/av_util.hpp"
 #include "daemon/io/source.hpp"
+#include "daemon/io/v4l2_util.hpp"
 
 namespace toonface::io {
 namespace {
 
+using detail::errno_string;
+using detail::xioctl;
+
 using detail::av_error_string;
 
 constexpr unsigned kRequestedBuffers = 4;
-
-// ioctl() restarted when a signal interrupts it (the daemon handles SIGTERM).
-int xioctl(int fd, unsigned long request, void* arg) {
-  int rc;
-  do {
-    rc = ::ioctl(fd, request, arg);
-  } while (rc == -1 && errno == EINTR);
-  return rc;
-}
-
-std::string errno_string(int err) {
-  return std::strerror(err);
-}
 
 std::string fourcc_name(std::uint32_t fourcc) {
   std::string name(4, ' ');

@@ -1,0 +1,29 @@
+#include "tracker/genki_files.hpp"
+
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+namespace toonface::tracker {
+
+Result<std::set<std::string>> read_genki_carryovers(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return Error{path + ": cannot open the carry-over list"};
+  std::set<std::string> dropped;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    std::string name;
+    fields >> name;
+    dropped.insert(name);
+  }
+  return dropped;
+}
+
+std::string read_file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+}  // namespace toonface::tracker
