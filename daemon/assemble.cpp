@@ -37,6 +37,18 @@ tracker::TrackerSettings tracker_settings(const TrackerConfig& tracker) {
   settings.detect_scale = tracker.detect_scale;
   settings.smile_model_path = tracker.smile_model_path;
   settings.emotion_model_path = tracker.emotion_model_path;
+  settings.pdm_path = tracker.pdm_model_path;
+  settings.face3d_path = tracker.face3d_model_path;
+  settings.box_mapping_path = tracker.box_mapping_path;
+  settings.pose_estimator = tracker.pose_estimator == "geometric"
+                                ? tracker::PoseEstimator::kGeometric
+                                : tracker::PoseEstimator::kPnp;
+  settings.rigid_filter.min_cutoff_hz = tracker.rigid_min_cutoff_hz;
+  settings.rigid_filter.beta = tracker.rigid_beta;
+  settings.shape_filter.min_cutoff_hz = tracker.shape_min_cutoff_hz;
+  settings.shape_filter.beta = tracker.shape_beta;
+  settings.min_confidence = tracker.min_confidence;
+  settings.neutral_pose_frames = tracker.neutral_pose_frames;
   return settings;
 }
 
@@ -48,7 +60,11 @@ Result<PipelineParts> assemble_pipeline(const Config& config, bool realtime_inpu
   parts.source = std::move(source.value());
   spdlog::info("input: {}", parts.source->info().description);
 
-  auto face_tracker = tracker::FaceTracker::create(tracker_settings(config.tracker));
+  tracker::TrackerSettings settings = tracker_settings(config.tracker);
+  // A live source must never wait for the detector; a replay as fast as
+  // possible must not depend on the machine's speed.
+  settings.deterministic_acquisition = !realtime_input;
+  auto face_tracker = tracker::FaceTracker::create(settings);
   if (!face_tracker.ok()) return face_tracker.error();
   parts.tracker = std::move(face_tracker.value());
 

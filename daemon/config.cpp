@@ -123,6 +123,9 @@ Config default_config() {
   config.tracker.smile_model_path = (fs::path(default_models_dir()) / "smile_svm.json").string();
   config.tracker.emotion_model_path =
       (fs::path(default_models_dir()) / "emotion_svm.json").string();
+  config.tracker.pdm_model_path = (fs::path(default_models_dir()) / "pdm_68.json").string();
+  config.tracker.face3d_model_path = (fs::path(default_models_dir()) / "face3d_68.json").string();
+  config.tracker.box_mapping_path = (fs::path(default_models_dir()) / "box_mapping.json").string();
   return config;
 }
 
@@ -169,10 +172,25 @@ Result<LoadedConfig> validate_config(Config config, const std::string& origin) {
   TrackerConfig& tr = config.tracker;
   if (!(tr.detect_scale > 0.05 && tr.detect_scale <= 1.0))
     return Error{key_error(origin, "tracker.detect_scale", "must be in (0.05, 1]")};
+  if (tr.pose_estimator != "pnp" && tr.pose_estimator != "geometric")
+    return Error{key_error(origin, "tracker.pose_estimator", "must be \"pnp\" or \"geometric\"")};
+  for (const auto& [key, value] : {std::pair{"tracker.rigid_min_cutoff_hz", tr.rigid_min_cutoff_hz},
+                                   {"tracker.shape_min_cutoff_hz", tr.shape_min_cutoff_hz},
+                                   {"tracker.rigid_beta", tr.rigid_beta},
+                                   {"tracker.shape_beta", tr.shape_beta}}) {
+    if (!(value >= 0 && value <= 100)) return Error{key_error(origin, key, "must be in [0, 100]")};
+  }
+  if (!(tr.min_confidence >= 0 && tr.min_confidence < 1))
+    return Error{key_error(origin, "tracker.min_confidence", "must be in [0, 1)")};
+  if (tr.neutral_pose_frames < 0 || tr.neutral_pose_frames > 10000)
+    return Error{key_error(origin, "tracker.neutral_pose_frames", "must be 0..10000")};
   for (const auto& [key, path] : {std::pair{"tracker.shape_model", tr.shape_model_path},
                                   {"tracker.pose_model", tr.pose_model_path},
                                   {"tracker.smile_model", tr.smile_model_path},
-                                  {"tracker.emotion_model", tr.emotion_model_path}}) {
+                                  {"tracker.emotion_model", tr.emotion_model_path},
+                                  {"tracker.pdm_model", tr.pdm_model_path},
+                                  {"tracker.face3d_model", tr.face3d_model_path},
+                                  {"tracker.box_mapping", tr.box_mapping_path}}) {
     if (path.empty()) return Error{key_error(origin, key, "must not be empty")};
     if (!fs::exists(path)) return Error{key_error(origin, key, path + ": no such file")};
   }
@@ -257,6 +275,16 @@ Result<LoadedConfig> parse_config(const std::string& toml_text, const std::strin
     TrackerConfig& t = config.tracker;
     t.smile_model_path = r.get("smile_model", t.smile_model_path);
     t.emotion_model_path = r.get("emotion_model", t.emotion_model_path);
+    t.pdm_model_path = r.get("pdm_model", t.pdm_model_path);
+    t.face3d_model_path = r.get("face3d_model", t.face3d_model_path);
+    t.box_mapping_path = r.get("box_mapping", t.box_mapping_path);
+    t.pose_estimator = r.get("pose_estimator", t.pose_estimator);
+    t.rigid_min_cutoff_hz = r.get("rigid_min_cutoff_hz", t.rigid_min_cutoff_hz);
+    t.rigid_beta = r.get("rigid_beta", t.rigid_beta);
+    t.shape_min_cutoff_hz = r.get("shape_min_cutoff_hz", t.shape_min_cutoff_hz);
+    t.shape_beta = r.get("shape_beta", t.shape_beta);
+    t.min_confidence = r.get("min_confidence", t.min_confidence);
+    t.neutral_pose_frames = r.get("neutral_pose_frames", t.neutral_pose_frames);
     r.reject_unknown();
     if (r.failed()) return Error{r.error()};
   }
@@ -287,6 +315,9 @@ Result<LoadedConfig> parse_config(const std::string& toml_text, const std::strin
   config.tracker.pose_model_path = resolve(config.tracker.pose_model_path, base_dir);
   config.tracker.smile_model_path = resolve(config.tracker.smile_model_path, base_dir);
   config.tracker.emotion_model_path = resolve(config.tracker.emotion_model_path, base_dir);
+  config.tracker.pdm_model_path = resolve(config.tracker.pdm_model_path, base_dir);
+  config.tracker.face3d_model_path = resolve(config.tracker.face3d_model_path, base_dir);
+  config.tracker.box_mapping_path = resolve(config.tracker.box_mapping_path, base_dir);
   if (config.avatar.rig.find('/') != std::string::npos || config.avatar.rig.ends_with(".json"))
     config.avatar.rig = resolve(config.avatar.rig, base_dir);
   return validate_config(std::move(config), origin);

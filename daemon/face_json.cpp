@@ -55,6 +55,7 @@ nlohmann::json frame_json(const tracker::FaceState& state) {
       {"frame", state.frame_sequence},
       {"t_ms", round2(static_cast<double>(state.capture_time_us) / 1000.0)},
       {"tracked", state.tracked},
+      {"confidence", round3(state.confidence)},
   };
   if (state.tracked) line.update(face_json(state.face));
   return line;

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include "daemon/commands.hpp"
+#include "daemon/eval_command.hpp"
 #include "daemon/expression_commands.hpp"
 #include "daemon/signals.hpp"
 #include "daemon/version.hpp"
@@ -110,12 +111,37 @@ int main(int argc, char** argv) {
   train_emotions_cmd->add_option("--threads", train_emotions.threads, "Parallel fits")
       ->check(CLI::Range(1, 64));
 
+  td::TrainPdmArgs train_pdm;
+  auto* train_pdm_cmd = train_cmd->add_subcommand(
+      "pdm", "Build the point distribution model from iBUG .pts annotations");
+  train_pdm_cmd->add_option("--data", train_pdm.data_dirs, "Folders of .pts files")->required();
+  train_pdm_cmd->add_option("--out", train_pdm.out_path, "Model file to write")->required();
+  td::TrainBoxesArgs train_boxes;
+  auto* train_boxes_cmd = train_cmd->add_subcommand(
+      "boxes", "Fit the cascade-box -> dlib-box mapping on annotated stills");
+  train_boxes_cmd->add_option("--data", train_boxes.data_dir, "Folder of images + .pts")->required();
+  train_boxes_cmd->add_option("--out", train_boxes.out_path, "Mapping file to write")->required();
+  td::TrainFace3dArgs train_face3d;
+  auto* train_face3d_cmd = train_cmd->add_subcommand(
+      "face3d", "Derive the 3D mean face for PnP pose from the PDM and GENKI-4K");
+  train_face3d_cmd->add_option("--pdm", train_face3d.pdm_path, "PDM file")->required();
+  train_face3d_cmd->add_option("--data", train_face3d.data_dir, "GENKI-4K folder")->required();
+  train_face3d_cmd->add_option("--out", train_face3d.out_path, "Model file to write")->required();
+
   td::EvalExpressionArgs eval_expression;
   auto* eval_expression_cmd = app.add_subcommand(
       "eval-expression", "Print the smile, emotion and blink figures of the committed models");
   eval_expression_cmd->add_option("--data", eval_expression.data_dir,
                                   "The shared data folder (default ../shared/data)");
   eval_expression_cmd->add_option("--models", eval_expression.models_dir, "Model folder");
+
+  td::EvalArgs eval;
+  auto* eval_cmd = app.add_subcommand("eval", "Print the tracker's measures with their baselines");
+  eval_cmd->add_option("--data", eval.data_dir, "The shared data folder (default ../shared/data)");
+  eval_cmd->add_option("--measure,-m", eval.measures, "Only these measures (1..8)")
+      ->check(CLI::Range(1, 8));
+  eval_cmd->add_option("--afw-every", eval.afw_every, "Use every n-th AFW face")
+      ->check(CLI::Range(1, 337));
 
   try {
     app.parse(argc, argv);
@@ -143,5 +169,9 @@ int main(int argc, char** argv) {
   if (*train_smile_cmd) return td::run_train_smile(train_smile);
   if (*train_emotions_cmd) return td::run_train_emotions(train_emotions);
   if (*eval_expression_cmd) return td::run_eval_expression(eval_expression);
+  if (*train_pdm_cmd) return td::run_train_pdm(train_pdm);
+  if (*train_boxes_cmd) return td::run_train_boxes(train_boxes);
+  if (*train_face3d_cmd) return td::run_train_face3d(train_face3d);
+  if (*eval_cmd) return td::run_eval(eval);
   return td::kExitUsage;
 }

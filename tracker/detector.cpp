@@ -41,4 +41,28 @@ std::vector<cv::Rect> FaceDetector::detect(const cv::Mat& gray, int upsample_tim
   return boxes;
 }
 
+std::vector<FaceDetector::Scored> FaceDetector::detect_scored(const cv::Mat& gray,
+                                                              int upsample_times,
+                                                              double adjust_threshold) {
+  TOONFACE_CHECK(gray.type() == CV_8UC1, "FaceDetector::detect needs an 8-bit grey image");
+  TOONFACE_CHECK(upsample_times >= 0, "upsample_times must be >= 0");
+  cv::Mat work = gray;
+  const int factor = 1 << upsample_times;
+  if (factor > 1) cv::resize(gray, work, cv::Size(), factor, factor, cv::INTER_LINEAR);
+  const dlib::cv_image<unsigned char> image(work);
+  std::vector<dlib::rect_detection> found;
+  impl_->detector(image, found, adjust_threshold);
+  std::vector<Scored> out;
+  for (const auto& d : found) {
+    const auto& r = d.rect;
+    out.push_back(
+        {cv::Rect(static_cast<int>(r.left() / factor), static_cast<int>(r.top() / factor),
+                  static_cast<int>(r.width() / factor), static_cast<int>(r.height() / factor)),
+         d.detection_confidence});
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const Scored& a, const Scored& b) { return a.box.area() > b.box.area(); });
+  return out;
+}
+
 }  // namespace toonface::tracker

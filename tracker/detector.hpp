@@ -21,6 +21,15 @@ class FaceDetector {
   // buffers).
   std::vector<cv::Rect> detect(const cv::Mat& gray, int upsample_times);
 
+  struct Scored {
+    cv::Rect box;
+    double score = 0;  // the SVM margin; dlib reports faces above 0
+  };
+  // As detect(), with each box's score; adjust_threshold < 0 also reports
+  // weaker candidates (the shape model then decides).
+  std::vector<Scored> detect_scored(const cv::Mat& gray, int upsample_times,
+                                    double adjust_threshold);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -59,6 +59,10 @@ struct FaceState {
   std::int64_t capture_time_us = 0;
   std::uint64_t frame_sequence = 0;
   bool tracked = false;
+  // How much the tracker trusts this frame's fit, 0..1 (shape plausibility,
+  // fit quality, image contrast; see tracker/face_tracker.hpp). 0 when not
+  // tracked.
+  double confidence = 0;
   Face face;  // meaningful only when tracked
 };
 

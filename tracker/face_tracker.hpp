@@ -8,8 +8,11 @@
 
 #include "common/result.hpp"
 #include "tracker/face.hpp"
+#include "tracker/one_euro.hpp"
 
 namespace toonface::tracker {
+
+enum class PoseEstimator { kGeometric, kPnp };
 
 struct TrackerSettings {
   // dlib's 68-point ERT model (from Debian's libdlib-data).
@@ -23,13 +26,42 @@ struct TrackerSettings {
   // shape, uniform emotions), e.g. for training the models themselves.
   std::string smile_model_path;
   std::string emotion_model_path;
-  // Video: detect on a frame scaled by this factor (0 < s <= 1).
+  // The point distribution model (models/pdm_68.json). Empty: no shape model,
+  // so no clamping, no parameter-space smoothing and only the image checks
+  // for failure (e.g. for training the model itself).
+  std::string pdm_path;
+  // The 3D mean face for the PnP pose (models/face3d_68.json). Empty: the
+  // geometric estimator is used whatever `pose_estimator` says.
+  std::string face3d_path;
+  // Still images: the fitted mapping of the OpenCV cascades' boxes onto
+  // dlib-like boxes (models/box_mapping.json). Empty: dlib's detector only
+  // (upright and rotated copies).
+  std::string box_mapping_path;
+  // geometric: the more accurate on GENKI-4K held out (docs/pose.md).
+  PoseEstimator pose_estimator = PoseEstimator::kGeometric;
+  // PnP camera: focal length = this x the image width (a typical webcam's
+  // horizontal field of view is ~55 deg, i.e. f ~ 1.0 x width).
+  double focal_width_ratio = 1.0;
+  // Video: detect (acquire) on a frame scaled by this factor (0 < s <= 1).
   double detect_scale = 0.5;
-  // Video: run the detector every this many frames (>= 1). In between, the
-  // box comes from the previous frame's landmarks, which saves the detector's
-  // ~6 ms but lags fast head turns (on video14 the yaw's correlation with the
-  // CLM reference falls from 0.84 at 1 to 0.2 at 10), hence 1.
-  int redetect_every_frames = 1;
+  // Video: the detector runs in a worker thread. true (replays, tests): the
+  // detection of frame k is used at frame k+1 and track() waits for it if it
+  // is late, so results do not depend on machine speed. false (live camera):
+  // track() never waits; it reports tracked:false until the worker answers.
+  bool deterministic_acquisition = true;
+  // Shape modes are clamped to +-this many standard deviations.
+  double clamp_sigma = 3.0;
+  // A frame whose confidence is below this loses the track (re-acquire).
+  double min_confidence = 0.3;
+  // One Euro filters (Casiez et al. 2012) on the model parameters: rigid =
+  // log scale, rotation, translation in face radii; non-rigid = modes in
+  // standard deviations (and the residual). min_cutoff_hz <= 0: no smoothing.
+  OneEuroSettings rigid_filter{.min_cutoff_hz = 1.5, .beta = 1.0, .d_cutoff_hz = 1.0};
+  OneEuroSettings shape_filter{.min_cutoff_hz = 1.5, .beta = 1.0, .d_cutoff_hz = 1.0};
+  // Per-user neutral pose: the median yaw, pitch and roll of the first this
+  // many tracked frames is taken as the user's "looking at the screen" pose
+  // and subtracted from then on. 0: off (raw camera-relative angles).
+  int neutral_pose_frames = 0;
 };
 
 // Where one track() call spent its time, for the benchmark.
@@ -37,6 +69,7 @@ struct TrackTiming {
   double detect_ms = 0;     // 0 when the call did not run the detector
   double landmarks_ms = 0;  // the shape predictor
   double estimate_ms = 0;   // pose and expression from the landmarks
+  double wait_ms = 0;       // deterministic_acquisition: time spent waiting for the worker
 };
 
 // Not thread-safe: one thread (the track thread, or a CLI command) owns a
@@ -51,7 +84,10 @@ class FaceTracker {
   // assume_face: the whole image is the face box (tight crops like GENKI's).
   virtual std::vector<Face> find_faces(const cv::Mat& gray, bool assume_face) = 0;
 
-  // Video: the next frame of a sequence. `gray` is CV_8UC1.
+  // Video: the next frame of a sequence. `gray` is CV_8UC1. Acquires the
+  // largest face (detector in a worker thread), then fits each frame from
+  // the previous frame's shape and keeps that face until it is lost (low
+  // confidence), then acquires again.
   virtual FaceState track(const cv::Mat& gray, std::int64_t capture_time_us,
                           std::uint64_t frame_sequence) = 0;
 

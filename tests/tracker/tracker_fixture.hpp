@@ -20,6 +20,9 @@ inline std::string pose_model_path() {
 inline std::unique_ptr<tracker::FaceTracker> make_tracker() {
   tracker::TrackerSettings settings;
   settings.pose_model_path = pose_model_path();
+  settings.pdm_path = (source_dir() / "models" / "pdm_68.json").string();
+  settings.face3d_path = (source_dir() / "models" / "face3d_68.json").string();
+  settings.box_mapping_path = (source_dir() / "models" / "box_mapping.json").string();
   auto created = tracker::FaceTracker::create(settings);
   EXPECT_TRUE(created.ok()) << (created.ok() ? "" : created.error().message);
   return created.ok() ? std::move(created).value() : nullptr;

@@ -1,0 +1,741 @@
+// The tracker's measures (issue 3), each printed beside its baseline measured
+// in the same run, and the trainers of the tracker's models.
+#include "daemon/eval_command.hpp"
+
+#include <sched.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <numeric>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "daemon/assemble.hpp"
+#include "daemon/commands.hpp"
+#include "daemon/config.hpp"
+#include "daemon/io/frame.hpp"
+#include "daemon/io/source.hpp"
+#include "tracker/detector.hpp"
+#include "tracker/face_tracker.hpp"
+#include "tracker/genki.hpp"
+#include "tracker/landmark_fitter.hpp"
+#include "tracker/pnp_pose.hpp"
+#include "tracker/pose_model.hpp"
+#include "tracker/shape_model.hpp"
+#include "tracker/still_detector.hpp"
+
+namespace toonface::daemon {
+namespace {
+
+namespace fs = std::filesystem;
+using tracker::Face;
+using tracker::FaceState;
+using tracker::Landmarks;
+
+void fail(const std::string& message) {
+  std::fprintf(stderr, "toonface: %s\n", message.c_str());
+}
+
+std::string data_root(const std::string& given) {
+  if (!given.empty()) return given;
+  if (const char* env = std::getenv("TOONFACE_DATA"); env && *env) return env;
+  return (fs::path(TOONFACE_SOURCE_DIR) / ".." / "shared" / "data").lexically_normal().string();
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
+}
+double mean(const std::vector<double>& v) {
+  return v.empty() ? NAN : std::accumulate(v.begin(), v.end(), 0.0) / v.size();
+}
+
+cv::Point2f centroid(const Landmarks& l) {
+  cv::Point2f s(0, 0);
+  for (const auto& p : l.points_px) s += p;
+  return s / static_cast<float>(tracker::kLandmarkCount);
+}
+cv::Rect2d bounds(const Landmarks& l) {
+  float x0 = 1e9f, y0 = 1e9f, x1 = -1e9f, y1 = -1e9f;
+  for (const auto& p : l.points_px) {
+    x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x), y1 = std::max(y1, p.y);
+  }
+  return {x0, y0, x1 - x0, y1 - y0};
+}
+double nme(const Landmarks& fit, const Landmarks& truth) {
+  double e = 0;
+  for (int i = 0; i < tracker::kLandmarkCount; ++i)
+    e += cv::norm(fit.points_px[i] - truth.points_px[i]);
+  return e / tracker::kLandmarkCount / cv::norm(truth.points_px[36] - truth.points_px[45]);
+}
+// The returned face that is the annotated one: its centroid within 20% of
+// the annotation's larger side of the annotation's centroid.
+const Landmarks* matching(const std::vector<Landmarks>& found, const Landmarks& truth) {
+  const Landmarks* best = nullptr;
+  const cv::Rect2d b = bounds(truth);
+  double best_d = 0.2 * std::max(b.width, b.height);
+  for (const Landmarks& f : found) {
+    const double d = cv::norm(centroid(f) - centroid(truth));
+    if (d < best_d) best_d = d, best = &f;
+  }
+  return best;
+}
+
+struct Frames {
+  std::vector<cv::Mat> gray;
+  std::vector<std::int64_t> time_us;
+  double fps = 0;
+};
+Result<Frames> read_frames(const std::string& path) {
+  auto source = io::open_file_source(path, io::FileSourceOptions{});
+  if (!source.ok()) return source.error();
+  const io::SourceInfo& info = source.value()->info();
+  io::FramePool pool(2, static_cast<std::size_t>(info.width_px) * info.height_px * 3);
+  Frames frames;
+  frames.fps = info.fps;
+  for (;;) {
+    auto read = source.value()->read(pool);
+    if (!read.ok()) return read.error();
+    if (!read.value()) break;
+    const io::Frame& f = *read.value();
+    const cv::Mat bgr(f.height_px, f.width_px, CV_8UC3, f.pixels.data(),
+                      static_cast<std::size_t>(f.stride_bytes));
+    cv::Mat gray;
+    cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+    frames.gray.push_back(gray);
+    frames.time_us.push_back(f.capture_time_us);
+  }
+  if (frames.fps <= 0 && frames.time_us.size() > 1)
+    frames.fps = 1e6 * (frames.time_us.size() - 1) / (frames.time_us.back() - frames.time_us[0]);
+  return frames;
+}
+
+tracker::TrackerSettings default_settings() {
+  return tracker_settings(default_config().tracker);
+}
+
+std::unique_ptr<tracker::FaceTracker> make(const tracker::TrackerSettings& s) {
+  auto t = tracker::FaceTracker::create(s);
+  if (!t.ok()) {
+    fail(t.error().message);
+    return nullptr;
+  }
+  return std::move(t).value();
+}
+
+std::vector<FaceState> track_all(tracker::FaceTracker& t, const Frames& frames) {
+  std::vector<FaceState> out;
+  for (size_t i = 0; i < frames.gray.size(); ++i)
+    out.push_back(t.track(frames.gray[i], frames.time_us[i], i));
+  return out;
+}
+
+// The naive loop: detect (frame at the tracker's detect scale) and predict on
+// every frame, nothing carried over.
+struct Naive {
+  tracker::FaceDetector detector;
+  tracker::LandmarkFitter fitter;
+  double scale;
+  std::optional<Landmarks> run(const cv::Mat& gray) {
+    cv::Mat small;
+    cv::resize(gray, small, cv::Size(), scale, scale, cv::INTER_AREA);
+    const auto boxes = detector.detect(small, 0);
+    if (boxes.empty()) return std::nullopt;
+    const cv::Rect& b = boxes.front();
+    const double s = 1.0 / scale;
+    return fitter.fit(gray,
+                      cv::Rect(static_cast<int>(b.x * s), static_cast<int>(b.y * s),
+                               static_cast<int>(b.width * s), static_cast<int>(b.height * s)));
+  }
+};
+std::optional<Naive> make_naive() {
+  auto fitter = tracker::LandmarkFitter::load(default_settings().shape_model_path);
+  if (!fitter.ok()) {
+    fail(fitter.error().message);
+    return std::nullopt;
+  }
+  return Naive{tracker::FaceDetector(), std::move(fitter).value(), default_settings().detect_scale};
+}
+
+struct Annotated {
+  std::string name;
+  cv::Mat gray;
+  Landmarks truth;
+};
+std::vector<Annotated> read_annotated(const fs::path& dir, int every) {
+  std::vector<fs::path> pts;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.path().extension() == ".pts") pts.push_back(e.path());
+  std::sort(pts.begin(), pts.end());
+  std::vector<Annotated> out;
+  for (size_t i = 0; i < pts.size(); i += static_cast<size_t>(every)) {
+    auto truth = tracker::read_pts(pts[i].string());
+    if (!truth.ok()) continue;
+    for (const char* ext : {".jpg", ".png", ".ppm"}) {
+      fs::path image = pts[i];
+      image.replace_extension(ext);
+      if (!fs::exists(image)) continue;
+      out.push_back(
+          {pts[i].stem().string(), cv::imread(image.string(), cv::IMREAD_GRAYSCALE), *truth});
+      break;
+    }
+  }
+  return out;
+}
+
+// Measures 1 and 2.
+void still_measures(const std::string& root, int every) {
+  auto naive = make_naive();
+  auto ours = make(default_settings());
+  if (!naive || !ours) return;
+  for (const char* set : {"afw", "menpo"}) {
+    const auto images = read_annotated(fs::path(root) / "landmarks" / set, every);
+    int found_base = 0, found_ours = 0;
+    std::vector<double> nme_base, nme_ours, nme_ours_on_base;
+    std::map<std::string, int> by_stage;
+    for (const Annotated& a : images) {
+      // Plain dlib: HOG upsampled once (as the issue's baseline), predictor.
+      std::vector<Landmarks> base;
+      for (const cv::Rect& b : naive->detector.detect(a.gray, 1))
+        base.push_back(naive->fitter.fit(a.gray, b));
+      const Landmarks* mb = matching(base, a.truth);
+      std::vector<Landmarks> mine;
+      for (const Face& f : ours->find_faces(a.gray, false)) mine.push_back(f.landmarks);
+      const Landmarks* mo = matching(mine, a.truth);
+      if (mb) ++found_base, nme_base.push_back(nme(*mb, a.truth));
+      if (mo) ++found_ours, nme_ours.push_back(nme(*mo, a.truth));
+      if (mb && mo) nme_ours_on_base.push_back(nme(*mo, a.truth));
+    }
+    const double n = static_cast<double>(images.size());
+    std::printf(
+        "[1] coverage %-5s: ours %d/%zu (%.1f%%)  | baseline plain dlib %d/%zu (%.1f%%)  goal >= "
+        "95%%\n",
+        set, found_ours, images.size(), 100 * found_ours / n, found_base, images.size(),
+        100 * found_base / n);
+    std::printf(
+        "[2] NME %-5s: ours %.2f%% mean (median %.2f%%) on %d found; on the baseline's %zu faces "
+        "%.2f%%"
+        "  | baseline %.2f%% mean (median %.2f%%)  goal <= 2.5%%\n",
+        set, 100 * mean(nme_ours), 100 * median(nme_ours), found_ours, nme_ours_on_base.size(),
+        100 * mean(nme_ours_on_base), 100 * mean(nme_base), 100 * median(nme_base));
+    std::fflush(stdout);
+  }
+}
+
+// Mean absolute second difference / outer-eye distance over `still` frames.
+double jitter(const std::vector<std::optional<Landmarks>>& shapes, const std::vector<bool>& still) {
+  std::vector<double> v;
+  for (size_t t = 1; t + 1 < shapes.size(); ++t) {
+    if (!still[t] || !shapes[t - 1] || !shapes[t] || !shapes[t + 1]) continue;
+    const Landmarks &a = *shapes[t - 1], &b = *shapes[t], &c = *shapes[t + 1];
+    const double iod = cv::norm(b.points_px[36] - b.points_px[45]);
+    double s = 0;
+    for (int i = 0; i < tracker::kLandmarkCount; ++i)
+      s += cv::norm(a.points_px[i] - 2 * b.points_px[i] + c.points_px[i]);
+    v.push_back(s / tracker::kLandmarkCount / iod);
+  }
+  return mean(v);
+}
+
+std::vector<std::optional<Landmarks>> shapes_of(const std::vector<FaceState>& states) {
+  std::vector<std::optional<Landmarks>> out;
+  for (const auto& s : states)
+    out.push_back(s.tracked ? std::optional(s.face.landmarks) : std::nullopt);
+  return out;
+}
+
+// Frames where the CLM reference says the head is still: its rotation moves
+// < 0.5 deg and its translation < 3 mm between neighbouring frames over +-2.
+std::vector<bool> still_frames(const std::string& pose_path, size_t n) {
+  std::vector<std::array<double, 6>> pose;
+  std::ifstream in(pose_path);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream f(line);
+    double frame, ms, one;
+    std::array<double, 6> p{};
+    if (f >> frame >> ms >> one >> p[0] >> p[1] >> p[2] >> p[3] >> p[4] >> p[5]) pose.push_back(p);
+  }
+  std::vector<bool> still(n, false);
+  for (size_t t = 2; t + 2 < std::min(n, pose.size()); ++t) {
+    bool ok = true;
+    for (size_t u = t - 2; u < t + 2 && ok; ++u) {
+      for (int k = 0; k < 3; ++k) ok = ok && std::abs(pose[u + 1][k] - pose[u][k]) < 3.0;
+      for (int k = 3; k < 6; ++k)
+        ok = ok && std::abs(pose[u + 1][k] - pose[u][k]) * 180 / M_PI < 0.5;
+    }
+    still[t] = ok;
+  }
+  return still;
+}
+
+void stability_measure(const std::string& root) {
+  const std::string clip = root + "/video/webcam/default.wmv";
+  auto frames = read_frames(clip);
+  if (!frames.ok()) return fail(frames.error().message);
+  auto naive = make_naive();
+  auto ours = make(default_settings());
+  if (!naive || !ours) return;
+  std::vector<std::optional<Landmarks>> raw;
+  for (const cv::Mat& g : frames->gray) raw.push_back(naive->run(g));
+  const auto tracked = shapes_of(track_all(*ours, *frames));
+  tracker::TrackerSettings unsmoothed = default_settings();
+  unsmoothed.rigid_filter.min_cutoff_hz = 0;
+  auto plain = make(unsmoothed);
+  const auto unfiltered = shapes_of(track_all(*plain, *frames));
+  const auto still =
+      still_frames(root + "/video/webcam/clm_reference/default_pose.txt", frames->gray.size());
+  const long n_still = std::count(still.begin(), still.end(), true);
+  const double j_raw = jitter(raw, still), j_ours = jitter(tracked, still),
+               j_unf = jitter(unfiltered, still);
+  std::printf(
+      "[3] stability default.wmv (%ld still frames): ours %.4f  (tracking without the filter %.4f)"
+      "  | baseline raw per-frame dlib %.4f  -> ratio %.2f, goal <= 0.5\n",
+      n_still, j_ours, j_unf, j_raw, j_ours / j_raw);
+  std::fflush(stdout);
+}
+
+// Delay (frames) maximising the correlation of smoothed[t + d] with raw[t].
+int best_delay(const std::vector<double>& raw, const std::vector<double>& smooth) {
+  int best = 0;
+  double best_r = -2;
+  for (int d = -5; d <= 5; ++d) {
+    std::vector<double> a, b;
+    for (int t = 0; t < static_cast<int>(raw.size()); ++t) {
+      if (t + d < 0 || t + d >= static_cast<int>(smooth.size())) continue;
+      if (std::isnan(raw[t]) || std::isnan(smooth[t + d])) continue;
+      a.push_back(raw[t]), b.push_back(smooth[t + d]);
+    }
+    const double ma = mean(a), mb = mean(b);
+    double sab = 0, saa = 0, sbb = 0;
+    for (size_t i = 0; i < a.size(); ++i)
+      sab += (a[i] - ma) * (b[i] - mb), saa += (a[i] - ma) * (a[i] - ma),
+          sbb += (b[i] - mb) * (b[i] - mb);
+    const double r = sab / std::sqrt(saa * sbb);
+    if (r > best_r) best_r = r, best = d;
+  }
+  return best;
+}
+
+void lag_measure(const std::string& root) {
+  auto frames = read_frames(root + "/video/webcam/video14.wmv");
+  if (!frames.ok()) return fail(frames.error().message);
+  tracker::TrackerSettings unsmoothed = default_settings();
+  unsmoothed.rigid_filter.min_cutoff_hz = 0;
+  auto raw_t = make(unsmoothed);
+  auto ours = make(default_settings());
+  if (!raw_t || !ours) return;
+  std::vector<double> raw, smooth;
+  for (const auto& s : track_all(*raw_t, *frames))
+    raw.push_back(s.tracked ? s.face.pose.yaw_deg : NAN);
+  for (const auto& s : track_all(*ours, *frames))
+    smooth.push_back(s.tracked ? s.face.pose.yaw_deg : NAN);
+  // How each yaw track follows the CLM reference's Ry (another tracker, a
+  // loose reference): Pearson r over frames where both exist.
+  {
+    std::vector<double> ref;
+    std::ifstream in(root + "/video/webcam/clm_reference/video14_pose.txt");
+    std::string line;
+    while (std::getline(in, line)) {
+      std::istringstream f(line);
+      double a, b, c, tx, ty, tz, rx, ry;
+      if (f >> a >> b >> c >> tx >> ty >> tz >> rx >> ry) ref.push_back(ry * 180 / M_PI);
+    }
+    auto naive = make_naive();
+    tracker::PoseMapping mapping;
+    if (auto m = tracker::load_pose_model(default_settings().pose_model_path); m.ok())
+      mapping = m->mapping;
+    std::vector<double> nv;
+    for (const cv::Mat& g : frames->gray) {
+      auto l = naive->run(g);
+      nv.push_back(l ? tracker::estimate_pose(*l, mapping).yaw_deg : NAN);
+    }
+    auto r_with = [&](const std::vector<double>& v) {
+      std::vector<double> a, b;
+      for (size_t i = 0; i < v.size() && i < ref.size(); ++i)
+        if (!std::isnan(v[i])) a.push_back(v[i]), b.push_back(ref[i]);
+      const double ma = mean(a), mb = mean(b);
+      double sab = 0, saa = 0, sbb = 0;
+      for (size_t i = 0; i < a.size(); ++i)
+        sab += (a[i] - ma) * (b[i] - mb), saa += (a[i] - ma) * (a[i] - ma),
+            sbb += (b[i] - mb) * (b[i] - mb);
+      return sab / std::sqrt(saa * sbb);
+    };
+    std::printf(
+        "[4] yaw vs CLM Ry on video14: r = %.3f smoothed, %.3f unsmoothed  | naive loop %.3f\n",
+        r_with(smooth), r_with(raw), r_with(nv));
+  }
+  const int d = best_delay(raw, smooth);
+  std::printf(
+      "[4] lag video14 yaw: smoothed trails the unsmoothed track by %d frame(s)  | baseline 0 (no "
+      "filter)  goal <= 1\n",
+      d);
+  std::fflush(stdout);
+}
+
+void pose_measure(const std::string& root) {
+  auto t = make(default_settings());
+  if (!t) return;
+  auto loaded = tracker::load_genki_faces(root + "/smile/genki4k", *t);
+  if (!loaded.ok()) return fail(loaded.error().message);
+  auto pose_model = tracker::load_pose_model(default_settings().pose_model_path);
+  auto face3d = tracker::load_face_model_3d(default_settings().face3d_path);
+  if (!pose_model.ok()) return fail(pose_model.error().message);
+  if (!face3d.ok()) return fail(face3d.error().message);
+  std::vector<double> g[3], p[3], z[3];
+  int n = 0;
+  for (const auto& f : *loaded) {
+    if (!f.held_out || std::abs(f.label.yaw_deg) > 45) continue;
+    ++n;
+    const auto geo = tracker::estimate_pose(f.landmarks, pose_model->mapping);
+    const auto pnp =
+        tracker::estimate_pose_pnp(*face3d, f.landmarks, cv::Size(256, 256), 4.0 * 256);
+    const double L[3] = {f.label.yaw_deg, f.label.pitch_deg, f.label.roll_deg};
+    const double G[3] = {geo.yaw_deg, geo.pitch_deg, geo.roll_deg};
+    const double P[3] = {pnp.yaw_deg, pnp.pitch_deg, pnp.roll_deg};
+    for (int k = 0; k < 3; ++k) {
+      g[k].push_back(std::abs(G[k] - L[k]));
+      p[k].push_back(std::abs(P[k] - L[k]));
+      z[k].push_back(L[k]);
+    }
+  }
+  std::vector<double> zero[3];
+  for (int k = 0; k < 3; ++k) {
+    const double m = mean(z[k]);
+    for (double v : z[k]) zero[k].push_back(std::abs(v - m));
+  }
+  std::printf(
+      "[5] pose MAE GENKI held-out (%d faces, |yaw| <= 45): geometric yaw %.2f pitch %.2f roll "
+      "%.2f deg;"
+      " PnP yaw %.2f pitch %.2f roll %.2f deg  | baseline predicting the mean %.2f %.2f %.2f  goal "
+      "<= 5, 5, 3\n",
+      n, mean(g[0]), mean(g[1]), mean(g[2]), mean(p[0]), mean(p[1]), mean(p[2]), mean(zero[0]),
+      mean(zero[1]), mean(zero[2]));
+  std::fflush(stdout);
+}
+
+// CLM's share of frames with success = 1, when an _fp.txt exists.
+std::optional<double> clm_success(const fs::path& fp) {
+  std::ifstream in(fp);
+  if (!in) return std::nullopt;
+  std::string line;
+  int n = 0, ok = 0;
+  while (std::getline(in, line)) {
+    std::istringstream f(line);
+    int frame = 0, success = 0;
+    if (f >> frame >> success) ++n, ok += success;
+  }
+  return n ? std::optional(static_cast<double>(ok) / n) : std::nullopt;
+}
+
+void coverage_measure(const std::string& root) {
+  std::vector<fs::path> clips;
+  for (const char* dir : {"video/webcam", "video/ytf"}) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(fs::path(root) / dir, ec))
+      if (e.is_regular_file() && (e.path().extension() == ".wmv" || e.path().extension() == ".avi"))
+        clips.push_back(e.path());
+  }
+  std::sort(clips.begin(), clips.end());
+  auto naive = make_naive();
+  if (!naive) return;
+  long total = 0, total_ours = 0, total_naive = 0;
+  for (const fs::path& clip : clips) {
+    auto frames = read_frames(clip.string());
+    if (!frames.ok()) {
+      fail(frames.error().message);
+      continue;
+    }
+    auto t = make(default_settings());
+    if (!t) return;
+    int ours = 0, base = 0;
+    for (const auto& s : track_all(*t, *frames)) ours += s.tracked;
+    for (const cv::Mat& g : frames->gray) base += naive->run(g).has_value();
+    const size_t n = frames->gray.size();
+    total += n, total_ours += ours, total_naive += base;
+    const auto clm =
+        clm_success(clip.parent_path() / "clm_reference" / (clip.stem().string() + "_fp.txt"));
+    std::printf("[6] coverage %-40s ours %5.1f%%  | naive detect+predict %5.1f%%  CLM success %s\n",
+                clip.filename().c_str(), 100.0 * ours / n, 100.0 * base / n,
+                clm ? (std::to_string(100 * *clm).substr(0, 5) + "%").c_str() : "n/a");
+  }
+  std::printf("[6] coverage all %ld frames: ours %.1f%%  | naive %.1f%%\n", total,
+              100.0 * total_ours / total, 100.0 * total_naive / total);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+// 1 s of black frames replaces frames [cut, cut + fps) of video14.
+struct LossRecovery {
+  int lost_after = -1;   // frames from the cut to the first tracked:false
+  int found_after = -1;  // frames from the face's return to tracked again
+  double fps = 0;
+};
+
+namespace {
+
+LossRecovery loss_recovery(const std::string& root, tracker::FaceTracker& t) {
+  LossRecovery r;
+  auto frames = read_frames(root + "/video/webcam/video14.wmv");
+  if (!frames.ok()) {
+    fail(frames.error().message);
+    return r;
+  }
+  r.fps = frames->fps;
+  const int cut = 80, black = static_cast<int>(std::lround(frames->fps));
+  for (int i = cut; i < cut + black && i < static_cast<int>(frames->gray.size()); ++i)
+    frames->gray[i] = cv::Mat::zeros(frames->gray[i].size(), CV_8UC1);
+  const auto states = track_all(t, *frames);
+  for (int i = cut; i < static_cast<int>(states.size()); ++i)
+    if (!states[i].tracked) {
+      r.lost_after = i - cut;
+      break;
+    }
+  for (int i = cut + black; i < static_cast<int>(states.size()); ++i)
+    if (states[i].tracked) {
+      r.found_after = i - (cut + black);
+      break;
+    }
+  return r;
+}
+
+void loss_measure(const std::string& root) {
+  auto t = make(default_settings());
+  if (!t) return;
+  const LossRecovery r = loss_recovery(root, *t);
+  auto naive = make_naive();
+  std::printf(
+      "[7] loss/recovery video14 + 1 s black at frame 80: tracked:false %d frame(s) after the cut,"
+      " tracked again %d frame(s) (%.2f s) after the face returns  | baseline naive loop 0 and 0"
+      " (detects every frame)  goal <= 2 frames, <= 0.5 s\n",
+      r.lost_after, r.found_after, r.found_after / r.fps);
+  std::fflush(stdout);
+}
+
+void speed_measure(const std::string& root) {
+  auto frames = read_frames(root + "/video/webcam/video14.wmv");
+  if (!frames.ok()) return fail(frames.error().message);
+  cpu_set_t previous, one;
+  sched_getaffinity(0, sizeof previous, &previous);
+  CPU_ZERO(&one);
+  CPU_SET(0, &one);
+  sched_setaffinity(0, sizeof one, &one);
+  auto naive = make_naive();
+  tracker::TrackerSettings live = default_settings();
+  live.deterministic_acquisition = false;
+  auto t = make(live);
+  if (!naive || !t) return;
+  using Clock = std::chrono::steady_clock;
+  std::vector<double> ours, base;
+  for (const cv::Mat& g : frames->gray) {
+    const auto start = Clock::now();
+    (void)naive->run(g);
+    base.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+  }
+  // Paced like the camera, so the worker gets its time as it would live;
+  // every 40th frame is black for 5 frames so re-acquisition is included.
+  const auto period = std::chrono::microseconds(static_cast<long>(1e6 / frames->fps));
+  auto next = Clock::now();
+  int tracked = 0;
+  for (size_t i = 0; i < frames->gray.size(); ++i) {
+    const cv::Mat g =
+        (i % 40 >= 35) ? cv::Mat::zeros(frames->gray[i].size(), CV_8UC1) : frames->gray[i];
+    std::this_thread::sleep_until(next);
+    next += period;
+    const auto start = Clock::now();
+    tracked += t->track(g, frames->time_us[i], i).tracked;
+    ours.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+  }
+  sched_setaffinity(0, sizeof previous, &previous);
+  std::printf(
+      "[8] speed video14 on one core: ours median %.2f ms, p99 %.2f ms (tracked %d/%zu, with "
+      "5-frame"
+      " black gaps every 40 frames)  | naive loop median %.2f ms, p99 %.2f ms  -> %.1fx, goal >= "
+      "10x,"
+      " p99 < 33 ms\n",
+      median(ours), percentile(ours, 0.99), tracked, frames->gray.size(), median(base),
+      percentile(base, 0.99), median(base) / median(ours));
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int run_eval(const EvalArgs& args) {
+  const std::string root = data_root(args.data_dir);
+  if (!fs::is_directory(root)) {
+    fail(root + ": data folder not found (give --data or set TOONFACE_DATA)");
+    return kExitFailure;
+  }
+  std::set<int> want(args.measures.begin(), args.measures.end());
+  auto on = [&](int m) { return want.empty() || want.count(m) != 0; };
+  std::printf("toonface eval on %s (each figure with its baseline from this run)\n", root.c_str());
+  if (on(1) || on(2)) still_measures(root, std::max(1, args.afw_every));
+  if (on(3)) stability_measure(root);
+  if (on(4)) lag_measure(root);
+  if (on(5)) pose_measure(root);
+  if (on(6)) coverage_measure(root);
+  if (on(7)) loss_measure(root);
+  if (on(8)) speed_measure(root);
+  return kExitOk;
+}
+
+int run_train_pdm(const TrainPdmArgs& args) {
+  auto shapes = tracker::read_pts_folders(args.data_dirs);
+  if (!shapes.ok()) {
+    fail(shapes.error().message);
+    return kExitFailure;
+  }
+  std::string description = "300-W annotations:";
+  for (const auto& d : args.data_dirs) description += " " + fs::path(d).filename().string();
+  description += " (" + std::to_string(shapes->size()) + " shapes, mirrored copies added)";
+  auto model = tracker::train_pdm(*shapes, description);
+  if (!model.ok()) {
+    fail(model.error().message);
+    return kExitFailure;
+  }
+  if (auto s = tracker::save_pdm(args.out_path, *model); !s.ok()) {
+    fail(s.error().message);
+    return kExitFailure;
+  }
+  double total = 0;
+  for (double v : model->variances) total += v;
+  std::fprintf(stderr,
+               "train pdm: %zu shapes -> %zu modes (first: %.4f, %.4f, %.4f), residual p99 %.4f, "
+               "mahalanobis^2 p99 %.1f -> %s\n",
+               shapes->size(), model->modes.size(), model->variances[0], model->variances[1],
+               model->variances[2], model->residual_rms_p99, model->mahalanobis2_p99,
+               args.out_path.c_str());
+  return kExitOk;
+}
+
+int run_train_boxes(const TrainBoxesArgs& args) {
+  const auto images = read_annotated(args.data_dir, 1);
+  if (images.empty()) {
+    fail(args.data_dir + ": no annotated images");
+    return kExitFailure;
+  }
+  auto still = tracker::StillDetector::create("");
+  if (!still.ok()) {
+    fail(still.error().message);
+    return kExitFailure;
+  }
+  // Stage A: where dlib's HOG box sits relative to the annotated points.
+  std::vector<double> cdx, cdy, ws;
+  auto matches = [](const cv::Rect& box, const Landmarks& truth) {
+    const cv::Point2f c = centroid(truth);
+    const cv::Rect2d b = bounds(truth);
+    return box.contains(cv::Point(c)) && box.width > 0.5 * b.width && box.width < 2.0 * b.width;
+  };
+  for (const auto& a : images) {
+    for (const auto& cand : still->detect(a.gray, 0)) {
+      if (!matches(cand.box_px, a.truth)) continue;
+      const cv::Rect2d b = bounds(a.truth);
+      const cv::Rect& box = cand.box_px;
+      cdx.push_back((box.x + box.width / 2.0 - (b.x + b.width / 2)) / b.width);
+      cdy.push_back((box.y + box.height / 2.0 - (b.y + b.height / 2)) / b.height);
+      ws.push_back(box.width / b.width);
+      break;
+    }
+  }
+  const double mdx = median(cdx), mdy = median(cdy), mw = median(ws);
+  std::fprintf(
+      stderr,
+      "train boxes: HOG box vs points on %zu faces: centre %+.3f %+.3f, side %.3f x bounds width\n",
+      ws.size(), mdx, mdy, mw);
+  // Stage B: each cascade's box -> the HOG-like box of the annotated points.
+  tracker::BoxMappings out;
+  for (int kind = 0; kind <= 1; ++kind) {
+    std::vector<double> dx, dy, sc;
+    for (const auto& a : images) {
+      const cv::Rect2d b = bounds(a.truth);
+      const double tcx = b.x + b.width / 2 + mdx * b.width,
+                   tcy = b.y + b.height / 2 + mdy * b.height;
+      const double tside = mw * b.width;
+      for (int k : kind == 0 ? std::vector<int>{0} : std::vector<int>{1, 2}) {
+        for (const cv::Rect& box : still->cascade_boxes(a.gray, k)) {
+          if (!matches(box, a.truth)) continue;
+          const double sign = k == 2 ? -1 : 1;  // mirrored: offsets point the other way
+          dx.push_back(sign * (tcx - (box.x + box.width / 2.0)) / box.width);
+          dy.push_back((tcy - (box.y + box.height / 2.0)) / box.width);
+          sc.push_back(tside / box.width);
+          break;
+        }
+      }
+    }
+    tracker::BoxMap m{median(dx), median(dy), median(sc), static_cast<int>(sc.size())};
+    (kind == 0 ? out.frontal_cascade : out.profile_cascade) = m;
+    std::fprintf(stderr, "train boxes: %s cascade on %zu faces: dx %+.3f dy %+.3f scale %.3f\n",
+                 kind == 0 ? "frontal" : "profile", sc.size(), m.dx, m.dy, m.scale);
+  }
+  out.data_description =
+      "medians over " + args.data_dir + " (" + std::to_string(images.size()) + " faces)";
+  if (auto s = tracker::save_box_mappings(args.out_path, out); !s.ok()) {
+    fail(s.error().message);
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+int run_train_face3d(const TrainFace3dArgs& args) {
+  auto pdm = tracker::load_pdm(args.pdm_path);
+  if (!pdm.ok()) {
+    fail(pdm.error().message);
+    return kExitFailure;
+  }
+  tracker::TrackerSettings settings = default_settings();
+  settings.pdm_path = args.pdm_path;
+  settings.face3d_path.clear();
+  settings.box_mapping_path.clear();
+  auto t = make(settings);
+  if (!t) return kExitFailure;
+  auto faces = tracker::load_genki_faces(args.data_dir, *t);
+  if (!faces.ok()) {
+    fail(faces.error().message);
+    return kExitFailure;
+  }
+  // One number is fitted: the depth scale, on the training split only.
+  double best_scale = 0, best_error = 1e9;
+  for (double scale = 0.1; scale <= 2.0001; scale += 0.05) {
+    const auto model = tracker::derive_face_model_3d(*pdm, scale);
+    std::vector<double> e;
+    for (const auto& f : *faces) {
+      if (f.held_out) continue;
+      const auto p = tracker::estimate_pose_pnp(model, f.landmarks, cv::Size(256, 256), 4.0 * 256);
+      e.push_back(std::abs(p.yaw_deg - f.label.yaw_deg) +
+                  std::abs(p.pitch_deg - f.label.pitch_deg));
+    }
+    const double err = mean(e);
+    if (err < best_error) best_error = err, best_scale = scale;
+  }
+  auto model = tracker::derive_face_model_3d(*pdm, best_scale);
+  model.data_description = "x, y: mean of " + args.pdm_path + "; z: its yaw mode (" +
+                           std::to_string(model.yaw_mode) +
+                           "), depth scale fitted on the GENKI-4K training split";
+  std::fprintf(stderr,
+               "train face3d: yaw mode %d, depth scale %.2f (train MAE yaw+pitch %.2f deg)\n",
+               model.yaw_mode, best_scale, best_error);
+  if (auto s = tracker::save_face_model_3d(args.out_path, model); !s.ok()) {
+    fail(s.error().message);
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+}  // namespace toonface::daemon

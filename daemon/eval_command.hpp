@@ -1,0 +1,36 @@
+// `toonface eval` (the tracker's measures, issue 3) and the trainers of the
+// tracker's models: `train pdm`, `train boxes`, `train face3d`.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace toonface::daemon {
+
+struct EvalArgs {
+  std::string data_dir;       // ../shared/data; empty: $TOONFACE_DATA or the default
+  std::vector<int> measures;  // empty: all of 1..8
+  int afw_every = 1;          // use every n-th AFW face (quick runs)
+};
+int run_eval(const EvalArgs& args);
+
+struct TrainPdmArgs {
+  std::vector<std::string> data_dirs;  // folders of iBUG .pts files
+  std::string out_path;
+};
+int run_train_pdm(const TrainPdmArgs& args);
+
+struct TrainBoxesArgs {
+  std::string data_dir;  // landmarks/afw
+  std::string out_path;
+};
+int run_train_boxes(const TrainBoxesArgs& args);
+
+struct TrainFace3dArgs {
+  std::string pdm_path;
+  std::string data_dir;  // smile/genki4k
+  std::string out_path;
+};
+int run_train_face3d(const TrainFace3dArgs& args);
+
+}  // namespace toonface::daemon
