@@ -119,7 +119,8 @@ int main(int argc, char** argv) {
   td::TrainBoxesArgs train_boxes;
   auto* train_boxes_cmd = train_cmd->add_subcommand(
       "boxes", "Fit the cascade-box -> dlib-box mapping on annotated stills");
-  train_boxes_cmd->add_option("--data", train_boxes.data_dir, "Folder of images + .pts")->required();
+  train_boxes_cmd->add_option("--data", train_boxes.data_dir, "Folder of images + .pts")
+      ->required();
   train_boxes_cmd->add_option("--out", train_boxes.out_path, "Mapping file to write")->required();
   td::TrainFace3dArgs train_face3d;
   auto* train_face3d_cmd = train_cmd->add_subcommand(

@@ -1,5 +1,6 @@
 #include "tracker/acquisition_worker.hpp"
 
+#include <chrono>
 #include <cmath>
 
 namespace toonface::tracker {
@@ -59,7 +60,10 @@ void AcquisitionWorker::run(std::stop_token stop) {
       scale = request_scale_;
       sequence = request_sequence_;
     }
+    const auto start = std::chrono::steady_clock::now();
     std::vector<cv::Rect> boxes = detector_.detect(image, 0);
+    const double detect_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     const double s = 1.0 / scale;
     for (cv::Rect& b : boxes) {
       b = cv::Rect(static_cast<int>(std::lround(b.x * s)), static_cast<int>(std::lround(b.y * s)),
@@ -68,7 +72,7 @@ void AcquisitionWorker::run(std::stop_token stop) {
     }
     {
       std::lock_guard lock(mutex_);
-      answer_ = Answer{sequence, std::move(boxes)};
+      answer_ = Answer{sequence, std::move(boxes), detect_ms};
       busy_ = false;
     }
     wake_.notify_all();

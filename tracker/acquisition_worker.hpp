@@ -19,6 +19,7 @@ class AcquisitionWorker {
   struct Answer {
     std::uint64_t frame_sequence = 0;
     std::vector<cv::Rect> boxes_px;  // in full-frame pixels, largest first
+    double detect_ms = 0;            // the detector's run time, in the worker
   };
 
   AcquisitionWorker();

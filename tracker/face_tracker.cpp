@@ -13,6 +13,7 @@
 #include "tracker/detector.hpp"
 #include "tracker/expression_estimator.hpp"
 #include "tracker/expression_measures.hpp"
+#include "tracker/face_motion.hpp"
 #include "tracker/geometric_pose.hpp"
 #include "tracker/landmark_fitter.hpp"
 #include "tracker/pnp_pose.hpp"
@@ -39,6 +40,9 @@ constexpr double kContrastNone = 4.0;
 constexpr double kContrastFull = 10.0;
 
 constexpr double kMinDetectWidthPx = 320.0;
+// A moved box further than this (share of the face's width, or relative
+// size) from the box the landmarks give is taken to have drifted.
+constexpr double kMaxBoxDrift = 0.3;
 
 cv::Rect2d landmark_bounds(const Landmarks& landmarks) {
   float x0 = landmarks.points_px[0].x, x1 = x0, y0 = landmarks.points_px[0].y, y1 = y0;
@@ -167,34 +171,40 @@ class DlibFaceTracker final : public FaceTracker {
         last_time_us_ ? static_cast<double>(capture_time_us - *last_time_us_) / 1e6 : 0.0;
     last_time_us_ = capture_time_us;
 
+    // Half size is plenty for the flow, and the detector works at that
+    // scale anyway (detect_scale).
+    const double small_scale = small_frame_scale(gray);
+    cv::Mat small;
+    if (small_scale < 1.0) {
+      cv::resize(gray, small, cv::Size(), small_scale, small_scale, cv::INTER_AREA);
+    } else {
+      small = gray.clone();
+    }
     std::optional<Checked> fit;
     if (previous_) {
-      const cv::Rect box = box_from_previous();
+      const cv::Rect box = box_for_next_fit(small, small_scale);
       Checked c = check(gray, timed_fit(gray, box));
       if (c.confidence >= settings_.min_confidence) {
-        if (refreshed_) from_shape_ = BoxFromShape::calibrate(box, landmark_bounds(c.raw));
-        refreshed_ = false;
         fit = std::move(c);
         box_ = box;
-        submit(gray, frame_sequence);
       } else {
         lose();
       }
     }
-    if (!fit) fit = acquire(gray, frame_sequence);
+    previous_small_ = small;
+    if (!fit) fit = acquire(gray, small, small_scale, frame_sequence);
     if (!fit) return state;
 
     previous_ = fit->raw;
-    previous_params_ = fit->params;
     const Landmarks smoothed = smooth(*fit, dt_s);
     state.tracked = true;
     state.confidence = fit->confidence;
     state.face = make_face(gray, box_, smoothed);
     state.face.pose = neutralise(state.face.pose);
     const auto estimate_start = Clock::now();
-    state.face.expression =
-        estimator_ ? estimator_->estimate(gray, state.face.landmarks, state.face.pose)
-                   : measure_expression(state.face.landmarks);
+    state.face.expression = estimator_
+                                ? estimator_->estimate(gray, state.face.landmarks, state.face.pose)
+                                : measure_expression(state.face.landmarks);
     timing_.estimate_ms += ms_since(estimate_start);
     return state;
   }
@@ -262,10 +272,14 @@ class DlibFaceTracker final : public FaceTracker {
     return c.params ? reconstruct(*pdm_, *c.params) : c.raw;
   }
 
-  std::optional<Checked> acquire(const cv::Mat& gray, std::uint64_t frame_sequence) {
+  // The detector runs only here, in the worker: on the frame before (so the
+  // frame loop never waits for it live), its boxes framing this frame's fit.
+  std::optional<Checked> acquire(const cv::Mat& gray, const cv::Mat& small, double small_scale,
+                                 std::uint64_t frame_sequence) {
     std::optional<AcquisitionWorker::Answer> answer = take_answer();
     std::optional<Checked> found;
     if (answer) {
+      timing_.detect_ms = answer->detect_ms;
       // The largest face that fits: identity is then kept by tracking.
       for (const cv::Rect& box : answer->boxes_px) {
         Checked c = check(gray, timed_fit(gray, box));
@@ -277,36 +291,30 @@ class DlibFaceTracker final : public FaceTracker {
         break;
       }
     }
-    submit(gray, frame_sequence);
+    if (!found) submit(small, small_scale, frame_sequence);
     return found;
   }
 
-  // With a shape model the box follows the shape's similarity pose only:
-  // the landmark bounds also move with yaw and expression, and a box that
-  // moves with them drags the predictor's next fit along (on video14 the
-  // yaw's correlation with the CLM reference fell to 0.26 that way).
-  // The worker keeps detecting while a face is tracked; a detection of the
-  // tracked face (one frame old) frames the next fit whenever there is one.
-  // Without it the box comes from the previous landmarks, and the predictor's
-  // fit drags: the landmark bounds move with yaw, so the box slides with the
-  // turn and the next fit turns less (on video14 the yaw's correlation with
-  // the CLM reference fell from 0.57 to 0.26 on shape boxes alone; framing by
-  // the similarity pose was worse, 0.09). Turned heads the frontal detector
-  // misses keep the shape box. The detector never decides identity here: a
-  // detection counts only if it overlaps the tracked face.
-  cv::Rect box_from_previous() {
+  // The previous box moved with the face's flow (tracker/face_motion.hpp).
+  // The box from the landmark bounds, framed as the detector framed them at
+  // acquisition, is the fallback when the flow fails, and the anchor that
+  // keeps the moved box from drifting off the face over a long track.
+  cv::Rect box_for_next_fit(const cv::Mat& small, double small_scale) {
     const cv::Rect shape_box = from_shape_.apply(landmark_bounds(*previous_));
-    std::optional<AcquisitionWorker::Answer> answer = take_answer();
-    cv::Rect box = shape_box;
-    if (answer) {
-      double best = 0.4;
-      for (const cv::Rect& d : answer->boxes_px) {
-        const double iou = static_cast<double>((d & shape_box).area()) / (d | shape_box).area();
-        if (iou > best) best = iou, box = d;
-      }
-      if (box != shape_box) refreshed_ = true;
-    }
-    return box;
+    if (previous_small_.size() != small.size()) return shape_box;
+    const auto start = Clock::now();
+    const std::optional<cv::Matx23d> m =
+        face_motion(previous_small_, small, small_scale, *previous_);
+    timing_.flow_ms += ms_since(start);
+    if (!m) return shape_box;
+    const cv::Rect moved = move_box(box_, *m);
+    const double size_ratio = static_cast<double>(moved.width) / shape_box.width;
+    const double offset =
+        std::hypot((moved.x + moved.width / 2.0) - (shape_box.x + shape_box.width / 2.0),
+                   (moved.y + moved.height / 2.0) - (shape_box.y + shape_box.height / 2.0)) /
+        shape_box.width;
+    if (std::abs(size_ratio - 1) > kMaxBoxDrift || offset > kMaxBoxDrift) return shape_box;
+    return moved;
   }
 
   std::optional<AcquisitionWorker::Answer> take_answer() {
@@ -317,24 +325,22 @@ class DlibFaceTracker final : public FaceTracker {
     return answer;
   }
 
-  void submit(const cv::Mat& gray, std::uint64_t frame_sequence) {
+  // Never below kMinDetectWidthPx: dlib's 80 px window would miss the
+  // faces of a 320x240 clip at half size.
+  double small_frame_scale(const cv::Mat& gray) const {
+    return std::max(settings_.detect_scale, std::min(1.0, kMinDetectWidthPx / gray.cols));
+  }
+
+  void submit(const cv::Mat& small, double small_scale, std::uint64_t frame_sequence) {
     if (worker_.pending()) return;
-    const auto start = Clock::now();
-    // Never below kMinDetectWidthPx: dlib's 80 px window would miss the
-    // faces of a 320x240 clip at half size.
-    const double scale =
-        std::max(settings_.detect_scale, std::min(1.0, kMinDetectWidthPx / gray.cols));
-    cv::Mat small = gray.clone();
-    if (scale < 1.0) cv::resize(gray, small, cv::Size(), scale, scale, cv::INTER_AREA);
-    worker_.submit(std::move(small), scale, frame_sequence);
-    timing_.detect_ms += ms_since(start);
+    // The worker keeps its own copy: `small` is the flow's previous frame.
+    worker_.submit(small.clone(), small_scale, frame_sequence);
   }
 
   void lose() {
     // The next face may be someone else: calibrate the neutral face afresh.
     if (estimator_) estimator_->reset_user();
     previous_.reset();
-    previous_params_.reset();
     reset_filters();
   }
 
@@ -433,9 +439,8 @@ class DlibFaceTracker final : public FaceTracker {
   TrackerSettings settings_;
 
   std::optional<Landmarks> previous_;  // the last raw fit while tracking
-  std::optional<ShapeParams> previous_params_;
-  bool refreshed_ = false;
   cv::Rect box_;
+  cv::Mat previous_small_;  // the previous frame at small_frame_scale
   BoxFromShape from_shape_;
   std::optional<std::int64_t> last_time_us_;
   std::vector<OneEuroFilter> filters_;
@@ -484,9 +489,9 @@ Result<std::unique_ptr<FaceTracker>> FaceTracker::create(const TrackerSettings& 
     if (!loaded) return loaded.error();
     estimator = std::move(loaded).value();
   }
-  return std::unique_ptr<FaceTracker>(new DlibFaceTracker(
-      std::move(fitter).value(), mapping, std::move(pdm), std::move(face3d),
-      std::move(still).value(), std::move(estimator), settings));
+  return std::unique_ptr<FaceTracker>(
+      new DlibFaceTracker(std::move(fitter).value(), mapping, std::move(pdm), std::move(face3d),
+                          std::move(still).value(), std::move(estimator), settings));
 }
 
 }  // namespace toonface::tracker

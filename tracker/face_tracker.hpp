@@ -66,7 +66,8 @@ struct TrackerSettings {
 
 // Where one track() call spent its time, for the benchmark.
 struct TrackTiming {
-  double detect_ms = 0;     // 0 when the call did not run the detector
+  double detect_ms = 0;     // the detector's run (in the worker) whose answer this call used
+  double flow_ms = 0;       // tracking: the face's motion since the previous frame
   double landmarks_ms = 0;  // the shape predictor
   double estimate_ms = 0;   // pose and expression from the landmarks
   double wait_ms = 0;       // deterministic_acquisition: time spent waiting for the worker

@@ -1,7 +1,5 @@
 #include "tracker/genki.hpp"
 
-#include "tracker/genki_files.hpp"
-
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -10,6 +8,8 @@
 #include <opencv2/imgproc.hpp>
 #include <set>
 #include <sstream>
+
+#include "tracker/genki_files.hpp"
 
 namespace toonface::tracker {
 namespace {
