@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "common/one_euro.hpp"
 #include "common/result.hpp"
 #include "tracker/face.hpp"
-#include "tracker/one_euro.hpp"
 
 namespace toonface::tracker {
 

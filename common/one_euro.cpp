@@ -1,9 +1,9 @@
-#include "tracker/one_euro.hpp"
+#include "common/one_euro.hpp"
 
 #include <cmath>
 #include <numbers>
 
-namespace toonface::tracker {
+namespace toonface {
 namespace {
 
 // Smoothing factor of an exponential low-pass with this cutoff (paper eq. 4).
@@ -28,4 +28,4 @@ double OneEuroFilter::filter(double value, double dt_s) {
   return value_;
 }
 
-}  // namespace toonface::tracker
+}  // namespace toonface

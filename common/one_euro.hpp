@@ -5,7 +5,7 @@
 // little lag.
 #pragma once
 
-namespace toonface::tracker {
+namespace toonface {
 
 struct OneEuroSettings {
   double min_cutoff_hz = 1.0;  // cutoff at rest: lower = less jitter, more lag
@@ -29,4 +29,4 @@ class OneEuroFilter {
   double speed_ = 0;
 };
 
-}  // namespace toonface::tracker
+}  // namespace toonface
