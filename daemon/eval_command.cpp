@@ -554,6 +554,7 @@ void speed_measure(const std::string& root) {
   const auto period = std::chrono::microseconds(static_cast<long>(1e6 / frames->fps));
   auto next = Clock::now();
   int tracked = 0;
+  std::vector<double> fit_ms, flow_ms, estimate_ms;
   for (size_t i = 0; i < frames->gray.size(); ++i) {
     const cv::Mat g =
         (i % 40 >= 35) ? cv::Mat::zeros(frames->gray[i].size(), CV_8UC1) : frames->gray[i];
@@ -562,6 +563,12 @@ void speed_measure(const std::string& root) {
     const auto start = Clock::now();
     tracked += t->track(g, frames->time_us[i], i).tracked;
     ours.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+    const tracker::TrackTiming timing = t->last_timing();
+    if (timing.flow_ms > 0) {
+      fit_ms.push_back(timing.landmarks_ms);
+      flow_ms.push_back(timing.flow_ms);
+      estimate_ms.push_back(timing.estimate_ms);
+    }
   }
   sched_setaffinity(0, sizeof previous, &previous);
   std::printf(
@@ -572,6 +579,8 @@ void speed_measure(const std::string& root) {
       " p99 < 33 ms\n",
       median(ours), percentile(ours, 0.99), tracked, frames->gray.size(), median(base),
       percentile(base, 0.99), median(base) / median(ours));
+  std::printf("[8] tracked frames' stages (median ms): fit %.2f, flow %.2f, pose+expression %.2f\n",
+              median(fit_ms), median(flow_ms), median(estimate_ms));
   std::fflush(stdout);
 }
 

@@ -4,15 +4,108 @@
 #include <dlib/opencv.h>
 #include <dlib/serialize.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <exception>
 #include <filesystem>
+#include <fstream>
 
 #include "common/check.hpp"
 
 namespace toonface::tracker {
 
+// dlib::shape_predictor's members, read from its file in its own order
+// (dlib keeps them private). Owning them lets a tracked face start the
+// cascade from its previous shape instead of the mean shape (refine()), and
+// keeps the points sub-pixel (dlib rounds them to integers).
 struct LandmarkFitter::Impl {
-  dlib::shape_predictor predictor;
+  dlib::matrix<float, 0, 1> initial_shape;
+  std::vector<std::vector<dlib::impl::regression_tree>> forests;
+  std::vector<std::vector<unsigned long>> anchor_idx;
+  std::vector<std::vector<dlib::vector<float, 2>>> deltas;
+
+  // The trees repacked flat for the frame loop: dlib keeps every leaf in
+  // its own heap block, and the ~7,500 leaves a fit reads (4 MB) are then
+  // scattered over the 100 MB model.
+  struct Split {
+    std::uint32_t idx1, idx2;
+    float thresh;
+  };
+  struct Cascade {
+    int trees = 0, splits_per_tree = 0;
+    std::vector<Split> splits;         // [tree][split]
+    std::vector<std::int16_t> leaves;  // [tree][leaf][2 * kLandmarkCount], x scale[tree]
+    std::vector<float> scale;          // [tree]
+  };
+  std::vector<Cascade> packed;
+
+  // Requires every tree of a cascade to be complete and of one depth (as
+  // dlib's trainer makes them); false otherwise. Frees dlib's copy.
+  bool pack() {
+    for (const auto& forest : forests) {
+      if (forest.empty()) return false;
+      Cascade c;
+      c.trees = static_cast<int>(forest.size());
+      c.splits_per_tree = static_cast<int>(forest.front().splits.size());
+      for (const auto& tree : forest) {
+        if (static_cast<int>(tree.splits.size()) != c.splits_per_tree ||
+            tree.leaf_values.size() != tree.splits.size() + 1)
+          return false;
+        for (const auto& leaf : tree.leaf_values)
+          if (leaf.size() != 2 * kLandmarkCount) return false;
+        for (const auto& sp : tree.splits)
+          c.splits.push_back({static_cast<std::uint32_t>(sp.idx1),
+                              static_cast<std::uint32_t>(sp.idx2), sp.thresh});
+        float largest = 0;
+        for (const auto& leaf : tree.leaf_values)
+          for (float v : leaf) largest = std::max(largest, std::abs(v));
+        const float scale = largest > 0 ? largest / 32767.0f : 1.0f;
+        c.scale.push_back(scale);
+        for (const auto& leaf : tree.leaf_values)
+          for (float v : leaf)
+            c.leaves.push_back(static_cast<std::int16_t>(std::lround(v / scale)));
+      }
+      packed.push_back(std::move(c));
+    }
+    forests.clear();
+    forests.shrink_to_fit();
+    return true;
+  }
+
+  Landmarks run(const cv::Mat& gray, const cv::Rect& box, dlib::matrix<float, 0, 1> shape,
+                size_t first_cascade) const {
+    const dlib::cv_image<unsigned char> image(gray);
+    const dlib::rectangle rect(box.x, box.y, box.x + box.width - 1, box.y + box.height - 1);
+    std::vector<float> feature_pixel_values;
+    constexpr int kDims = 2 * kLandmarkCount;
+    float* out = &shape(0);
+    for (size_t iter = first_cascade; iter < packed.size(); ++iter) {
+      dlib::impl::extract_feature_pixel_values(image, rect, shape, initial_shape, anchor_idx[iter],
+                                               deltas[iter], feature_pixel_values);
+      const Cascade& c = packed[iter];
+      const float* f = feature_pixel_values.data();
+      for (int t = 0; t < c.trees; ++t) {
+        const Split* sp = &c.splits[static_cast<size_t>(t * c.splits_per_tree)];
+        int i = 0;
+        while (i < c.splits_per_tree)
+          i = f[sp[i].idx1] - f[sp[i].idx2] > sp[i].thresh ? 2 * i + 1 : 2 * i + 2;
+        const std::int16_t* leaf = &c.leaves[(static_cast<size_t>(t) * (c.splits_per_tree + 1) +
+                                              static_cast<size_t>(i - c.splits_per_tree)) *
+                                             kDims];
+        const float k = c.scale[static_cast<size_t>(t)];
+        for (int d = 0; d < kDims; ++d) out[d] += k * static_cast<float>(leaf[d]);
+      }
+    }
+    const dlib::point_transform_affine to_image = dlib::impl::unnormalizing_tform(rect);
+    Landmarks landmarks;
+    for (int i = 0; i < kLandmarkCount; ++i) {
+      const dlib::vector<float, 2> q =
+          to_image(dlib::impl::location(shape, static_cast<unsigned long>(i)));
+      landmarks.points_px[static_cast<size_t>(i)] = cv::Point2f(q.x(), q.y());
+    }
+    return landmarks;
+  }
 };
 
 LandmarkFitter::LandmarkFitter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -27,32 +120,39 @@ Result<LandmarkFitter> LandmarkFitter::load(const std::string& model_path) {
   }
   auto impl = std::make_unique<Impl>();
   try {
-    dlib::deserialize(model_path) >> impl->predictor;
+    std::ifstream in(model_path, std::ios::binary);
+    int version = 0;
+    dlib::deserialize(version, in);
+    if (version != 1) {
+      return Error{model_path + ": shape predictor format version " + std::to_string(version) +
+                   ", expected 1"};
+    }
+    dlib::deserialize(impl->initial_shape, in);
+    dlib::deserialize(impl->forests, in);
+    dlib::deserialize(impl->anchor_idx, in);
+    dlib::deserialize(impl->deltas, in);
   } catch (const std::exception& e) {
     // dlib's messages span several lines; the first one says what broke.
     std::string what = e.what();
     what = what.substr(0, what.find('\n'));
     return Error{model_path + ": not a dlib shape predictor model (" + what + ")"};
   }
-  if (impl->predictor.num_parts() != static_cast<unsigned long>(kLandmarkCount)) {
-    return Error{model_path + ": shape predictor has " +
-                 std::to_string(impl->predictor.num_parts()) + " points, expected " +
-                 std::to_string(kLandmarkCount)};
+  const long parts = impl->initial_shape.size() / 2;
+  if (parts != kLandmarkCount) {
+    return Error{model_path + ": shape predictor has " + std::to_string(parts) +
+                 " points, expected " + std::to_string(kLandmarkCount)};
   }
+  if (impl->forests.empty() || impl->anchor_idx.size() != impl->forests.size() ||
+      impl->deltas.size() != impl->forests.size()) {
+    return Error{model_path + ": shape predictor's cascades are inconsistent"};
+  }
+  if (!impl->pack()) return Error{model_path + ": shape predictor has incomplete trees"};
   return LandmarkFitter(std::move(impl));
 }
 
 Landmarks LandmarkFitter::fit(const cv::Mat& gray, const cv::Rect& box) const {
   TOONFACE_CHECK(gray.type() == CV_8UC1, "LandmarkFitter::fit needs an 8-bit grey image");
-  const dlib::cv_image<unsigned char> image(gray);
-  const dlib::rectangle rect(box.x, box.y, box.x + box.width - 1, box.y + box.height - 1);
-  const dlib::full_object_detection shape = impl_->predictor(image, rect);
-  Landmarks landmarks;
-  for (int i = 0; i < kLandmarkCount; ++i) {
-    const dlib::point& q = shape.part(static_cast<unsigned long>(i));
-    landmarks.points_px[i] = cv::Point2f(static_cast<float>(q.x()), static_cast<float>(q.y()));
-  }
-  return landmarks;
+  return impl_->run(gray, box, impl_->initial_shape, 0);
 }
 
 }  // namespace toonface::tracker

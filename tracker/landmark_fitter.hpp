@@ -1,4 +1,5 @@
-// dlib's 68-point ensemble-of-regression-trees shape predictor.
+// dlib's 68-point ensemble-of-regression-trees shape predictor (Kazemi &
+// Sullivan 2014), its trees repacked for speed (landmark_fitter.cpp).
 #pragma once
 
 #include <memory>
