@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <type_traits>
 
 #include "common/check.hpp"
 
@@ -44,6 +45,30 @@ RigParams blend(const RigParams& a, const RigParams& b, double t) {
   r.gaze_y = lerp(a.gaze_y, b.gaze_y, t);
   r.breath = lerp(a.breath, b.breath, t);
   return r;
+}
+
+void Mapper::set_settings(const MapperSettings& settings) {
+  const OneEuroSettings& a = settings_.expression_filter;
+  const OneEuroSettings& b = settings.expression_filter;
+  const bool filter_changed =
+      a.min_cutoff_hz != b.min_cutoff_hz || a.beta != b.beta || a.d_cutoff_hz != b.d_cutoff_hz;
+  settings_ = settings;
+  if (filter_changed) expression_filters_.fill(OneEuroFilter(b));
+}
+
+RigParams Mapper::smooth(RigParams target, double dt_s, bool fresh) {
+  if (settings_.expression_filter.min_cutoff_hz <= 0) return target;
+  double* channels[] = {&target.smile,     &target.eye_open_left, &target.eye_open_right,
+                        &target.brow_left, &target.brow_right,    &target.mouth_open};
+  static_assert(std::extent_v<decltype(channels)> ==
+                std::tuple_size_v<decltype(expression_filters_)>);
+  for (std::size_t i = 0; i < std::extent_v<decltype(channels)>; ++i) {
+    OneEuroFilter& f = expression_filters_[i];
+    if (fresh) f = OneEuroFilter(settings_.expression_filter);
+    // The filter keeps the clamped range: its output is a blend of inputs.
+    *channels[i] = f.filter(*channels[i], dt_s);
+  }
+  return target;
 }
 
 void Mapper::recalibrate() {
@@ -121,13 +146,13 @@ RigParams Mapper::update(const Performance& performance, double dt_s) {
     const bool new_sample = !performance.sample || performance.sample != last_sample_;
     last_sample_ = performance.sample;
     if (new_sample) {
-      const RigParams target = target_of(performance);
       // The first measurement after a loss is taken as is: easing from the
       // stale pose would swing the head through a pose the user never had.
       const bool fresh = !has_target_ || presence_ <= 0;
       // since_sample_s_ counts from the tick the last sample arrived on, so
       // at 30 fps in and out it is one tick and the sample shows at once.
       sample_interval_s_ = std::clamp(since_sample_s_, 1.0 / 240, 0.25);
+      const RigParams target = smooth(target_of(performance), sample_interval_s_, fresh);
       from_ = fresh ? target : shown_;
       to_ = target;
       since_sample_s_ = 0;

@@ -7,12 +7,19 @@
 // smooth 30 fps avatar; it eases to a neutral pose when the face is lost and
 // back when it returns; and it adds idle life: blinks when the eyes are not
 // trusted (or not tracked) and breathing.
+//
+// The expression channels (smile, eyes, brows, mouth) come from per-frame
+// measures nobody has smoothed (the tracker filters landmarks and pose in its
+// shape model, not these), so the mapper runs a One Euro filter on each of
+// them, once per new sample; the pose channels pass unfiltered.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 
 #include "avatar/rig_params.hpp"
+#include "common/one_euro.hpp"
 
 namespace toonface::avatar {
 
@@ -56,7 +63,14 @@ struct MapperSettings {
   // Seconds of tracking averaged into the neutral face (0: no calibration:
   // the tracker's zero is neutral).
   double calibrate_s = 0;
+  // eye_open maps the closing (1 - openness relative to neutral): its
+  // dead zone ignores small squints, its min/max bound the closing.
   ChannelMap yaw, pitch, roll, smile, eye_open, brow, mouth_open;
+  // One Euro filter on each mapped expression channel (0..1 rig units, so
+  // beta is per unit/s). min_cutoff_hz 0: no smoothing. A beta of a few
+  // units lets a blink (1 -> 0 within a frame or two) through at once while
+  // a still face is smoothed at min_cutoff_hz.
+  OneEuroSettings expression_filter{.min_cutoff_hz = 0, .beta = 0, .d_cutoff_hz = 1};
   bool interpolate = true;       // between samples (see Mapper)
   bool auto_blink = true;        // when the eyes are untrusted or not tracked
   double blink_interval_s = 4;   // mean; each interval is 0.5..1.5 of it
@@ -67,12 +81,16 @@ struct MapperSettings {
 // Not thread-safe: owned by the render loop.
 class Mapper {
  public:
-  explicit Mapper(const MapperSettings& settings) : settings_(settings) {}
+  explicit Mapper(const MapperSettings& settings) : settings_(settings) {
+    expression_filters_.fill(OneEuroFilter(settings.expression_filter));
+  }
 
   // Advances the mapper by dt_s seconds (>= 0) toward `performance`.
   RigParams update(const Performance& performance, double dt_s);
 
-  void set_settings(const MapperSettings& settings) { settings_ = settings; }
+  // Takes effect at the next update; changed filter settings restart the
+  // filters from the next sample.
+  void set_settings(const MapperSettings& settings);
   // Starts a new neutral calibration over the next calibrate_s seconds of
   // tracking.
   void recalibrate();
@@ -90,6 +108,9 @@ class Mapper {
   RigParams target_of(const Performance& p) const;
   void calibrate(const Performance& p, double dt_s);
   double blink(bool needed, double dt_s);
+  // Filters the expression channels of a new sample arriving dt_s after the
+  // previous one (fresh: after a gap, start the filters again).
+  RigParams smooth(RigParams target, double dt_s, bool fresh);
 
   MapperSettings settings_;
   Calibration calibration_;
@@ -105,6 +126,8 @@ class Mapper {
   double next_blink_s_ = 2;
   std::uint32_t random_ = 12345;
   double breath_phase_ = 0;
+  // smile, eye_open_left, eye_open_right, brow_left, brow_right, mouth_open
+  std::array<OneEuroFilter, 6> expression_filters_;
 };
 
 // Linear blend of every parameter: a at t = 0, b at t = 1.

@@ -7,7 +7,7 @@ target_link_libraries(toonface_daemon
   PUBLIC toonface_common toonface_io toonface_tracker toonface_avatar opencv_core
          opencv_imgproc opencv_imgcodecs spdlog::spdlog tomlplusplus::tomlplusplus
          nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads
-  PRIVATE PkgConfig::SYSTEMD)
+  PRIVATE PkgConfig::SYSTEMD glfw)
 include(GNUInstallDirs)
 target_compile_definitions(toonface_daemon PUBLIC
   TOONFACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -16,6 +16,7 @@
 #include "daemon/assemble.hpp"
 #include "daemon/face_json.hpp"
 #include "daemon/logging.hpp"
+#include "daemon/preview.hpp"
 #include "daemon/signals.hpp"
 #include "tracker/pose_training.hpp"
 
@@ -59,6 +60,29 @@ std::unique_ptr<tracker::FaceTracker> create_tracker_or_report(const Config& con
     return nullptr;
   }
   return std::move(created.value());
+}
+
+// The --preview window, or none when it cannot open here: the run goes on
+// without it (a daemon must not die for a window), after one line saying why.
+std::unique_ptr<Preview> open_preview(bool wanted, const OutputConfig& output) {
+  if (!wanted) return nullptr;
+  auto preview =
+      Preview::open(PreviewOptions{.width_px = output.width_px, .height_px = output.height_px});
+  if (!preview.ok()) {
+    print_error("--preview: " + preview.error().message + "; running without the window");
+    return nullptr;
+  }
+  return std::move(preview.value());
+}
+
+// Feeds the preview from the render loop (it copies and returns at once).
+std::function<void(const ImageView&)> preview_tap(Preview* preview) {
+  if (preview == nullptr) return {};
+  return [preview](const ImageView& image) { preview->show(image); };
+}
+
+void log_preview(const Preview* preview) {
+  if (preview != nullptr) spdlog::info("preview: {} frames drawn", preview->frames_drawn());
 }
 
 }  // namespace
@@ -123,8 +147,11 @@ int run_replay(const ReplayArgs& args) {
   options.output_fps = config.output.fps;
   options.keep_alive = false;
   options.mapper = mapper_settings(config.avatar);
+  const std::unique_ptr<Preview> preview = open_preview(args.preview, config.output);
+  options.frame_tap = preview_tap(preview.get());
   const PipelineReport report = run_pipeline(std::move(parts.value()), options, control);
   log_report(report);
+  log_preview(preview.get());
   if (report.source_error) {
     print_error(report.source_error->message);
     return kExitFailure;
@@ -198,6 +225,8 @@ int run_daemon(const RunArgs& args) {
         control.stop = true;
       },
       reload);
+  // One window for the daemon's life, across pipeline restarts on reload.
+  const std::unique_ptr<Preview> preview = open_preview(args.preview, config.output);
 
   for (;;) {
     auto parts = assemble_pipeline(config, config.input.realtime);
@@ -211,6 +240,7 @@ int run_daemon(const RunArgs& args) {
     options.keep_alive = true;
     options.reopen_interval_ms = config.input.reopen_interval_ms;
     options.mapper = mapper_settings(config.avatar);
+    options.frame_tap = preview_tap(preview.get());
     sd_notify(0, "READY=1");
     spdlog::info("running");
     const PipelineReport report = run_pipeline(std::move(parts.value()), options, control);
@@ -223,6 +253,7 @@ int run_daemon(const RunArgs& args) {
     control.stop = false;
   }
   sd_notify(0, "STOPPING=1");
+  log_preview(preview.get());
   spdlog::info("stopped");
   return kExitOk;
 }

@@ -15,6 +15,7 @@ inline constexpr int kExitUsage = 2;
 
 struct RunArgs {
   std::string config_path;
+  bool preview = false;  // a window showing the avatar, when there is a display
 };
 int run_daemon(const RunArgs& args);
 
@@ -27,6 +28,7 @@ struct ReplayArgs {
   int width_px = 640;
   int height_px = 480;
   std::string config_path;  // optional: tracker/avatar settings from a file
+  bool preview = false;     // a window showing the avatar, when there is a display
 };
 int run_replay(const ReplayArgs& args);
 

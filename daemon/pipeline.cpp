@@ -233,6 +233,7 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
       ScopedTimer timer(&report.render);
       image = parts.renderer->render(params);
     }
+    if (options.frame_tap) options.frame_tap(image);
     {
       ScopedTimer timer(&report.encode);
       for (std::size_t i = 0; i < parts.sinks.size(); ++i) {

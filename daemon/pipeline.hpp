@@ -51,6 +51,10 @@ struct PipelineOptions {
   bool keep_alive = false;
   int reopen_interval_ms = 1000;
   avatar::MapperSettings mapper;
+  // Called on the render loop with every rendered frame, before the sinks
+  // (the --preview window). Must return quickly and never wait: the view is
+  // valid only during the call.
+  std::function<void(const ImageView&)> frame_tap;
 };
 
 // Shared between the render loop and whoever steers it (signal handling).

@@ -11,6 +11,8 @@ packages=(
   libblas-dev liblapack-dev libgif-dev libjpeg-dev libpng-dev
   # rendering
   libosmesa6-dev libglfw3-dev libgl-dev
+  # tests of the --preview window: a headless X server, xwininfo
+  xvfb xauth x11-utils
   # media
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libx264-dev ffmpeg
   linux-libc-dev v4l-utils

@@ -34,6 +34,7 @@ toonface_test_folder(io toonface_io)
 toonface_test_folder(tracker toonface_tracker opencv_imgcodecs opencv_videoio)
 toonface_test_folder(avatar toonface_avatar opencv_imgcodecs)
 toonface_test_folder(daemon toonface_daemon)
+add_dependencies(test_daemon toonface)  # the --preview tests run the binary
 
 # The pipeline's threads with fake stages, built from its own sources so the
 # sanitizer builds (TSan, ASan/UBSan) need not compile dlib or the renderer.

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <random>
 #include <vector>
 
 namespace toonface::avatar {
@@ -89,6 +92,137 @@ TEST(Mapper, ChannelDeadZoneGainCurveAndClamp) {
   Performance p = face(0, 4);
   p.mouth_open = 0.5;
   EXPECT_NEAR(mapper.update(p, kTick).mouth_open, 0.25, 1e-9);  // curve 2
+}
+
+TEST(Mapper, EveryChannelTakesItsOwnMap) {
+  MapperSettings s = plain();
+  s.pitch = {.gain = 1, .dead_zone = 0, .curve = 0.5};  // exaggerates small motions
+  s.roll = {.gain = 1, .dead_zone = 5, .curve = 1, .min = -3, .max = 3};
+  s.smile = {.gain = 3, .dead_zone = 0.1};
+  s.eye_open = {.gain = 2};  // closes sooner
+  s.brow = {.gain = 1, .dead_zone = 0, .curve = 1, .min = -1, .max = 0.4};
+  Mapper mapper(s);
+  Performance p = face(0, 1);
+  p.pitch_deg = 7.5;       // 30 * (7.5 / 30)^0.5 = 15
+  p.roll_deg = -20;        // (20 - 5) clamped to -3
+  p.smile = 30;            // (0.3 - 0.1) * 3
+  p.eye_open_left = 0.8;   // closing 0.2 * 2 -> open 0.6
+  p.eye_open_right = 0.4;  // closing 0.6 * 2 -> shut
+  p.brow_left = 0.9;       // clamped to 0.4
+  const RigParams r = mapper.update(p, kTick);
+  EXPECT_NEAR(r.pitch_deg, 15, 1e-9);
+  EXPECT_NEAR(r.roll_deg, -3, 1e-9);
+  EXPECT_NEAR(r.smile, 0.6, 1e-9);
+  EXPECT_NEAR(r.eye_open_left, 0.6, 1e-9);
+  EXPECT_NEAR(r.eye_open_right, 0, 1e-9);
+  EXPECT_NEAR(r.brow_left, 0.4, 1e-9);
+  EXPECT_NEAR(r.brow_right, 0, 1e-9);
+}
+
+MapperSettings smoothed(double min_cutoff_hz, double beta) {
+  MapperSettings s = plain();
+  s.expression_filter = {.min_cutoff_hz = min_cutoff_hz, .beta = beta, .d_cutoff_hz = 1};
+  return s;
+}
+
+// How much the shown value moves from one tick to the next (RMS): the
+// jitter a viewer sees.
+double jitter(const std::vector<double>& v) {
+  double sum = 0;
+  for (std::size_t i = 1; i < v.size(); ++i) sum += (v[i] - v[i - 1]) * (v[i] - v[i - 1]);
+  return std::sqrt(sum / static_cast<double>(v.size() - 1));
+}
+
+// A still face whose expression measures jitter (sigma 3 smile points, 0.03
+// mouth), sampled at 30 fps; returns {smile, mouth} as shown after the
+// first second.
+std::pair<std::vector<double>, std::vector<double>> still_noisy_face(const MapperSettings& s) {
+  Mapper mapper(s);
+  std::mt19937 random(7);
+  std::normal_distribution<double> noise(0, 1);
+  std::vector<double> smile, mouth;
+  for (int tick = 0; tick < 300; ++tick) {
+    Performance p = face(10 + noise(random), tick);
+    p.smile = 40 + 3 * noise(random);
+    p.mouth_open = 0.3 + 0.03 * noise(random);
+    const RigParams r = mapper.update(p, kTick);
+    EXPECT_NEAR(r.yaw_deg, p.yaw_deg, 1e-9);  // pose is the tracker's to smooth
+    if (tick < 30) continue;
+    smile.push_back(r.smile);
+    mouth.push_back(r.mouth_open);
+  }
+  return {smile, mouth};
+}
+
+TEST(Mapper, OneEuroSmoothingReducesExpressionJitterOnAStillFace) {
+  const auto [raw_smile, raw_mouth] = still_noisy_face(smoothed(0, 0));  // 0: off
+  const auto [smile, mouth] = still_noisy_face(smoothed(1.0, 3.0));
+  // Off, the rig shows the measures' own jitter (sigma * sqrt(2)).
+  EXPECT_NEAR(jitter(raw_smile), 0.03 * std::sqrt(2.0), 0.005);
+  EXPECT_NEAR(jitter(raw_mouth), 0.03 * std::sqrt(2.0), 0.005);
+  EXPECT_LT(jitter(smile), 0.4 * jitter(raw_smile)) << jitter(smile) << " vs " << jitter(raw_smile);
+  EXPECT_LT(jitter(mouth), 0.4 * jitter(raw_mouth)) << jitter(mouth) << " vs " << jitter(raw_mouth);
+  // ...and stays on the face's value: smoothing is not a bias.
+  double mean = 0;
+  for (double m : mouth) mean += m / static_cast<double>(mouth.size());
+  EXPECT_NEAR(mean, 0.3, 0.01);
+}
+
+// Eyes open for a second, shut for `closed_ticks` samples, open again;
+// returns the eye openness shown at each tick from the closing on.
+std::vector<double> blink_through(const MapperSettings& s, int closed_ticks) {
+  Mapper mapper(s);
+  std::vector<double> shown;
+  for (int tick = 0; tick < 30 + closed_ticks + 10; ++tick) {
+    Performance p = face(0, tick);
+    const bool shut = tick >= 30 && tick < 30 + closed_ticks;
+    p.eye_open_left = p.eye_open_right = shut ? 0.0 : 1.0;
+    const RigParams r = mapper.update(p, kTick);
+    if (tick >= 30) shown.push_back(r.eye_open_left);
+  }
+  return shown;
+}
+
+TEST(Mapper, ABlinkStillClosesTheEyesThroughTheSmoothing) {
+  // A 100 ms blink: three samples at 30 fps.
+  const auto with_beta = blink_through(smoothed(1.0, 3.0), 3);
+  EXPECT_LT(with_beta[0], 0.3) << "first closed sample";
+  EXPECT_LT(*std::min_element(with_beta.begin(), with_beta.begin() + 3), 0.05);
+  EXPECT_GT(with_beta.back(), 0.9);  // and the eyes open again
+  // The speed term is what lets it through: without beta the same filter
+  // swallows the blink.
+  const auto without_beta = blink_through(smoothed(1.0, 0.0), 3);
+  EXPECT_GT(*std::min_element(without_beta.begin(), without_beta.begin() + 3), 0.4);
+}
+
+TEST(Mapper, AFastStepPassesWithinAFewFrames) {
+  Mapper mapper(smoothed(1.0, 3.0));
+  Performance p = face(0, 0);
+  for (int tick = 0; tick < 30; ++tick) {
+    p.sample = tick;
+    EXPECT_NEAR(mapper.update(p, kTick).mouth_open, 0, 1e-9);
+  }
+  std::vector<double> shown;
+  p.mouth_open = 1.0;
+  for (int tick = 30; tick < 36; ++tick) {
+    p.sample = tick;
+    shown.push_back(mapper.update(p, kTick).mouth_open);
+  }
+  EXPECT_GT(shown[0], 0.5);
+  EXPECT_GT(shown[2], 0.95);
+  for (std::size_t i = 1; i < shown.size(); ++i) EXPECT_GE(shown[i], shown[i - 1] - 1e-12);
+}
+
+TEST(Mapper, ChangedSmoothingSettingsApplyLive) {
+  Mapper mapper(smoothed(0, 0));
+  Performance p = face(0, 0);
+  mapper.update(p, kTick);
+  mapper.set_settings(smoothed(0.5, 0));  // a heavy filter: a step is slowed
+  p.sample = 1;
+  mapper.update(p, kTick);
+  p.sample = 2;
+  p.mouth_open = 1;
+  EXPECT_LT(mapper.update(p, kTick).mouth_open, 0.5);
 }
 
 int blinks_in(Mapper& mapper, Performance p, double seconds) {
