@@ -27,6 +27,19 @@ avatar::MapperSettings mapper_settings(const AvatarConfig& avatar) {
   settings.calibrate_s = avatar.calibrate_s;
   settings.auto_blink = avatar.auto_blink;
   settings.breath_period_s = avatar.breath_period_s;
+  settings.expression_filter.min_cutoff_hz = avatar.expression_min_cutoff_hz;
+  settings.expression_filter.beta = avatar.expression_beta;
+  auto channel = [](const ChannelConfig& c) {
+    return avatar::ChannelMap{
+        .gain = c.gain, .dead_zone = c.dead_zone, .curve = c.curve, .min = c.min, .max = c.max};
+  };
+  settings.yaw = channel(avatar.map.yaw);
+  settings.pitch = channel(avatar.map.pitch);
+  settings.roll = channel(avatar.map.roll);
+  settings.smile = channel(avatar.map.smile);
+  settings.eye_open = channel(avatar.map.eye_open);
+  settings.brow = channel(avatar.map.brow);
+  settings.mouth_open = channel(avatar.map.mouth_open);
   return settings;
 }
 

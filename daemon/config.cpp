@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -67,6 +68,18 @@ class TableReader {
     return fallback;
   }
 
+  // The sub-table at `key` ([section.key] or an inline table), or nullptr
+  // when absent or not a table (the latter remembered for error()).
+  const toml::table* table(const char* key) {
+    seen_.insert(key);
+    if (table_ == nullptr || failed()) return nullptr;
+    const toml::node* node = table_->get(key);
+    if (node == nullptr) return nullptr;
+    if (const toml::table* t = node->as_table()) return t;
+    fail(key, "expected a table");
+    return nullptr;
+  }
+
   // Unknown keys are errors: a typo must not silently fall back to a default.
   void reject_unknown() {
     if (table_ == nullptr || failed()) return;
@@ -102,6 +115,67 @@ std::string resolve(const std::string& path, const std::string& base_dir) {
 std::string key_error(const std::string& origin, const std::string& key,
                       const std::string& problem) {
   return origin + ": " + key + ": " + problem;
+}
+
+// The [avatar.map] channels with their names, and whether they are angles
+// (whose keys carry _deg).
+struct NamedChannel {
+  const char* name;
+  bool angle;
+  ChannelConfig* channel;
+};
+
+std::array<NamedChannel, 7> channels_of(AvatarMapConfig& map) {
+  return {{{"yaw", true, &map.yaw},
+           {"pitch", true, &map.pitch},
+           {"roll", true, &map.roll},
+           {"smile", false, &map.smile},
+           {"eye_open", false, &map.eye_open},
+           {"brow", false, &map.brow},
+           {"mouth_open", false, &map.mouth_open}}};
+}
+
+std::optional<Error> check_avatar_map(AvatarMapConfig map, const std::string& origin) {
+  for (const auto& [name, angle, c] : channels_of(map)) {
+    const std::string prefix = std::string("avatar.map.") + name + ".";
+    const std::string unit = angle ? "_deg" : "";
+    const double range = angle ? 90 : 1;
+    auto bad = [&](const std::string& key, const std::string& problem) {
+      return Error{key_error(origin, prefix + key, problem)};
+    };
+    // Negated comparisons so NaN fails too.
+    if (!(c->gain > 0 && c->gain <= 10)) return bad("gain", "must be in (0, 10]");
+    if (!(c->curve >= 0.2 && c->curve <= 5)) return bad("curve", "must be in [0.2, 5]");
+    const double max_dead_zone = angle ? 30 : 0.9;
+    if (!(c->dead_zone >= 0 && c->dead_zone <= max_dead_zone))
+      return bad("dead_zone" + unit, angle ? "must be 0..30 degrees" : "must be 0..0.9");
+    const std::string bounds = angle ? "must be -90..90 degrees" : "must be -1..1";
+    if (!(c->min >= -range && c->min <= range)) return bad("min" + unit, bounds);
+    if (!(c->max >= -range && c->max <= range)) return bad("max" + unit, bounds);
+    if (!(c->min < c->max)) return bad("min" + unit, "must be less than max" + unit);
+  }
+  return std::nullopt;
+}
+
+// [avatar.map] (a table of channel tables) over `map`'s values; absent keys
+// keep them. Ranges are checked later, by validate_config.
+Result<AvatarMapConfig> read_avatar_map(const toml::table* table, const std::string& origin,
+                                        AvatarMapConfig map) {
+  TableReader r(table, "avatar.map", origin);
+  for (const auto& [name, angle, c] : channels_of(map)) {
+    TableReader channel(r.table(name), std::string("avatar.map.") + name, origin);
+    if (r.failed()) return Error{r.error()};
+    c->gain = channel.get("gain", c->gain);
+    c->curve = channel.get("curve", c->curve);
+    c->dead_zone = channel.get(angle ? "dead_zone_deg" : "dead_zone", c->dead_zone);
+    c->min = channel.get(angle ? "min_deg" : "min", c->min);
+    c->max = channel.get(angle ? "max_deg" : "max", c->max);
+    channel.reject_unknown();
+    if (channel.failed()) return Error{channel.error()};
+  }
+  r.reject_unknown();
+  if (r.failed()) return Error{r.error()};
+  return map;
 }
 
 }  // namespace
@@ -207,6 +281,11 @@ Result<LoadedConfig> validate_config(Config config, const std::string& origin) {
                                    {"avatar.breath_period_s", av.breath_period_s}}) {
     if (!(value >= 0 && value <= 10)) return Error{key_error(origin, key, "must be 0..10 seconds")};
   }
+  if (!(av.expression_min_cutoff_hz >= 0 && av.expression_min_cutoff_hz <= 100))
+    return Error{key_error(origin, "avatar.expression_min_cutoff_hz", "must be 0..100 (0: off)")};
+  if (!(av.expression_beta >= 0 && av.expression_beta <= 1000))
+    return Error{key_error(origin, "avatar.expression_beta", "must be 0..1000")};
+  if (auto bad = check_avatar_map(av.map, origin)) return *bad;
 
   // A bare name is one of the shipped rigs.
   if (av.rig.find('/') == std::string::npos && !av.rig.ends_with(".json"))
@@ -298,6 +377,14 @@ Result<LoadedConfig> parse_config(const std::string& toml_text, const std::strin
     config.avatar.calibrate_s = r.get("calibrate_s", config.avatar.calibrate_s);
     config.avatar.auto_blink = r.get("auto_blink", config.avatar.auto_blink);
     config.avatar.breath_period_s = r.get("breath_period_s", config.avatar.breath_period_s);
+    config.avatar.expression_min_cutoff_hz =
+        r.get("expression_min_cutoff_hz", config.avatar.expression_min_cutoff_hz);
+    config.avatar.expression_beta = r.get("expression_beta", config.avatar.expression_beta);
+    const toml::table* map = r.table("map");
+    if (r.failed()) return Error{r.error()};
+    auto map_config = read_avatar_map(map, origin, config.avatar.map);
+    if (!map_config.ok()) return map_config.error();
+    config.avatar.map = map_config.value();
     r.reject_unknown();
     if (r.failed()) return Error{r.error()};
   }

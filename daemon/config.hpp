@@ -49,12 +49,32 @@ struct TrackerConfig {
   std::string box_mapping_path;              // models/box_mapping.json (still-image detectors)
   std::string pose_estimator = "geometric";  // "geometric" or "pnp"
   // One Euro filters on the shape model's parameters (tracker/face_tracker.hpp).
-  double rigid_min_cutoff_hz = 1.5;
+  double rigid_min_cutoff_hz = 1.0;
   double rigid_beta = 1.0;
-  double shape_min_cutoff_hz = 1.5;
+  double shape_min_cutoff_hz = 1.0;
   double shape_beta = 1.0;
   double min_confidence = 0.3;
   int neutral_pose_frames = 0;
+};
+
+// One [avatar.map] entry: y = clamp(sign(x) * scale * (gain * max(0, |x| -
+// dead_zone) / scale)^curve, min, max), x = measure - calibrated neutral (see
+// avatar::ChannelMap). Angles (yaw, pitch, roll) in degrees, the expression
+// channels in 0..1 units (smile 0..100 reads as 0..1).
+struct ChannelConfig {
+  double gain = 1;
+  double dead_zone = 0;  // the file's dead_zone_deg for the angles
+  double curve = 1;
+  double min = -90;  // min_deg / max_deg for the angles; -1..1 otherwise
+  double max = 90;
+};
+
+struct AvatarMapConfig {
+  ChannelConfig yaw, pitch, roll;
+  ChannelConfig smile{.min = -1, .max = 1};
+  ChannelConfig eye_open{.min = -1, .max = 1};  // maps the closing, 1 - openness
+  ChannelConfig brow{.min = -1, .max = 1};
+  ChannelConfig mouth_open{.min = -1, .max = 1};
 };
 
 struct AvatarConfig {
@@ -68,6 +88,10 @@ struct AvatarConfig {
   double calibrate_s = 2.0;      // seconds of tracking averaged into the neutral face
   bool auto_blink = true;        // blink by itself when the eyes are not tracked
   double breath_period_s = 4.5;  // 0: no breathing
+  // One Euro smoothing of the expression channels (0: off).
+  double expression_min_cutoff_hz = 1.0;
+  double expression_beta = 3.0;
+  AvatarMapConfig map;
 };
 
 struct LogConfig {

@@ -125,9 +125,10 @@ Result<Frames> read_frames(const std::string& path) {
   return frames;
 }
 
-tracker::TrackerSettings default_settings() {
-  return tracker_settings(default_config().tracker);
-}
+// The tracker settings under test: the defaults, or --config's [tracker].
+TrackerConfig g_tracker_config = default_config().tracker;
+
+tracker::TrackerSettings default_settings() { return tracker_settings(g_tracker_config); }
 
 std::unique_ptr<tracker::FaceTracker> make(const tracker::TrackerSettings& s) {
   auto t = tracker::FaceTracker::create(s);
@@ -591,6 +592,14 @@ int run_eval(const EvalArgs& args) {
   if (!fs::is_directory(root)) {
     fail(root + ": data folder not found (give --data or set TOONFACE_DATA)");
     return kExitFailure;
+  }
+  if (!args.config_path.empty()) {
+    Result<LoadedConfig> loaded = load_config(args.config_path);
+    if (!loaded) {
+      fail(loaded.error().message);
+      return kExitUsage;
+    }
+    g_tracker_config = loaded->config.tracker;
   }
   std::set<int> want(args.measures.begin(), args.measures.end());
   auto on = [&](int m) { return want.empty() || want.count(m) != 0; };

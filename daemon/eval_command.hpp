@@ -11,6 +11,7 @@ struct EvalArgs {
   std::string data_dir;       // ../shared/data; empty: $TOONFACE_DATA or the default
   std::vector<int> measures;  // empty: all of 1..8
   int afw_every = 1;          // use every n-th AFW face (quick runs)
+  std::string config_path;    // the [tracker] settings to measure; empty: the defaults
 };
 int run_eval(const EvalArgs& args);
 

@@ -42,6 +42,8 @@ int main(int argc, char** argv) {
   auto* run_cmd = app.add_subcommand("run", "Run the daemon in the foreground (systemd runs this)");
   run_cmd->add_option("--config", run.config_path, "Config file")
       ->default_val("/etc/toonface/toonface.toml");
+  run_cmd->add_flag("--preview", run.preview,
+                    "Show the avatar in a window (skipped, with a warning, without a display)");
 
   td::ReplayArgs replay;
   std::string replay_size = "640x480";
@@ -56,6 +58,8 @@ int main(int argc, char** argv) {
   replay_cmd->add_option("--fps", replay.fps, "Output frame rate")->check(CLI::Range(1, 120));
   replay_cmd->add_option("--size", replay_size, "Output size WxH")->check(size_validator);
   replay_cmd->add_option("--config", replay.config_path, "Tracker/avatar settings from a config");
+  replay_cmd->add_flag("--preview", replay.preview,
+                       "Show the avatar in a window (skipped, with a warning, without a display)");
 
   td::TrackImageArgs track_image;
   auto* track_image_cmd =
@@ -141,6 +145,7 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--data", eval.data_dir, "The shared data folder (default ../shared/data)");
   eval_cmd->add_option("--measure,-m", eval.measures, "Only these measures (1..8)")
       ->check(CLI::Range(1, 8));
+  eval_cmd->add_option("--config", eval.config_path, "Measure the [tracker] settings of this file");
   eval_cmd->add_option("--afw-every", eval.afw_every, "Use every n-th AFW face")
       ->check(CLI::Range(1, 337));
 

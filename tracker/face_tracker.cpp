@@ -363,8 +363,10 @@ class DlibFaceTracker final : public FaceTracker {
     p.rigid.scale = std::exp(log_scale);
     // Unwrap the angle against the filter's state so +-pi does not jump.
     p.rigid.rotation_rad = filters_[k++].filter(p.rigid.rotation_rad, dt_s);
-    p.rigid.tx_px = filters_[k++].filter(p.rigid.tx_px / scale, dt_s) * scale;
-    p.rigid.ty_px = filters_[k++].filter(p.rigid.ty_px / scale, dt_s) * scale;
+    // Position in face sizes of the track's first frame: a constant unit,
+    // so the raw scale's jitter does not pass into the position.
+    p.rigid.tx_px = filters_[k++].filter(p.rigid.tx_px / filter_scale_, dt_s) * filter_scale_;
+    p.rigid.ty_px = filters_[k++].filter(p.rigid.ty_px / filter_scale_, dt_s) * filter_scale_;
     for (size_t m = 0; m < p.modes.size(); ++m) {
       const double sigma = std::sqrt(pdm_->variances[m]);
       p.modes[m] = filters_[k++].filter(p.modes[m] / sigma, dt_s) * sigma;
@@ -378,12 +380,12 @@ class DlibFaceTracker final : public FaceTracker {
     for (int i = 0; i < 4; ++i) filters_.emplace_back(settings_.rigid_filter);
     for (size_t m = 0; m < p.modes.size() + kShapeDims; ++m)
       filters_.emplace_back(settings_.shape_filter);
-    const double scale = p.rigid.scale;
+    filter_scale_ = p.rigid.scale;
     size_t k = 0;
-    filters_[k++].filter(std::log(scale), 0);
+    filters_[k++].filter(std::log(filter_scale_), 0);
     filters_[k++].filter(p.rigid.rotation_rad, 0);
-    filters_[k++].filter(p.rigid.tx_px / scale, 0);
-    filters_[k++].filter(p.rigid.ty_px / scale, 0);
+    filters_[k++].filter(p.rigid.tx_px / filter_scale_, 0);
+    filters_[k++].filter(p.rigid.ty_px / filter_scale_, 0);
     for (size_t m = 0; m < p.modes.size(); ++m)
       filters_[k++].filter(p.modes[m] / std::sqrt(pdm_->variances[m]), 0);
     for (double r : p.residual) filters_[k++].filter(r * 10.0, 0);
@@ -444,6 +446,7 @@ class DlibFaceTracker final : public FaceTracker {
   BoxFromShape from_shape_;
   std::optional<std::int64_t> last_time_us_;
   std::vector<OneEuroFilter> filters_;
+  double filter_scale_ = 1;  // the shape's scale when the filters were seeded
   std::vector<HeadPose> neutral_samples_;
   HeadPose neutral_;
   TrackTiming timing_;

@@ -56,8 +56,8 @@ struct TrackerSettings {
   // One Euro filters (Casiez et al. 2012) on the model parameters: rigid =
   // log scale, rotation, translation in face radii; non-rigid = modes in
   // standard deviations (and the residual). min_cutoff_hz <= 0: no smoothing.
-  OneEuroSettings rigid_filter{.min_cutoff_hz = 1.5, .beta = 1.0, .d_cutoff_hz = 1.0};
-  OneEuroSettings shape_filter{.min_cutoff_hz = 1.5, .beta = 1.0, .d_cutoff_hz = 1.0};
+  OneEuroSettings rigid_filter{.min_cutoff_hz = 1.0, .beta = 1.0, .d_cutoff_hz = 1.0};
+  OneEuroSettings shape_filter{.min_cutoff_hz = 1.0, .beta = 1.0, .d_cutoff_hz = 1.0};
   // Per-user neutral pose: the median yaw, pitch and roll of the first this
   // many tracked frames is taken as the user's "looking at the screen" pose
   // and subtracted from then on. 0: off (raw camera-relative angles).
