@@ -11,6 +11,7 @@
 #include "daemon/config.hpp"
 #include "daemon/expression_commands.hpp"
 #include "tracker/expression_estimator.hpp"
+#include "tracker/expression_features.hpp"
 #include "tracker/expression_training.hpp"
 
 namespace toonface::daemon {
@@ -31,12 +32,16 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// The whole expression stage (features, SVMs, measures) per face, on
-// held-out GENKI crops enlarged like the training data.
-Result<std::vector<double>> stage_costs_ms(const std::string& genki_dir,
-                                           tracker::FaceTracker& face_tracker,
-                                           tracker::ExpressionEstimator estimator) {
-  std::vector<double> costs;
+struct StageCosts {
+  std::vector<double> stage_ms;  // features, SVMs, measures
+  std::vector<double> smile_ms;  // smile_features() + the smile SVM only
+};
+
+// Per face, on held-out GENKI crops enlarged like the training data.
+Result<StageCosts> stage_costs_ms(const std::string& genki_dir, tracker::FaceTracker& face_tracker,
+                                  tracker::ExpressionEstimator estimator,
+                                  const tracker::SmileModel& smile) {
+  StageCosts costs;
   for (int i = 5; i <= 4000; i += 25) {
     char name[32];
     std::snprintf(name, sizeof name, "file%04d.jpg", i);
@@ -49,10 +54,13 @@ Result<std::vector<double>> stage_costs_ms(const std::string& genki_dir,
     const auto start = std::chrono::steady_clock::now();
     const tracker::Expression e =
         estimator.estimate(work, faces.front().landmarks, faces.front().pose);
-    costs.push_back(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-            .count());
-    if (e.smile < 0) return Error{"unreachable"};
+    const auto smile_start = std::chrono::steady_clock::now();
+    const double score = smile.score(tracker::smile_features(work, faces.front().landmarks));
+    const auto end = std::chrono::steady_clock::now();
+    costs.stage_ms.push_back(
+        std::chrono::duration<double, std::milli>(smile_start - start).count());
+    costs.smile_ms.push_back(std::chrono::duration<double, std::milli>(end - smile_start).count());
+    if (e.smile < 0 || score < 0) return Error{"unreachable"};
   }
   return costs;
 }
@@ -99,12 +107,14 @@ int run_eval_expression(const EvalExpressionArgs& args) {
   auto estimator = tracker::ExpressionEstimator::load(
       {smile_path, fs::exists(emotion_path) ? emotion_path : std::string()});
   if (!estimator) return fail(estimator.error().message);
-  auto costs = stage_costs_ms(genki, **face_tracker, *estimator);
+  auto costs = stage_costs_ms(genki, **face_tracker, *estimator, *smile);
   if (!costs) return fail(costs.error().message);
   std::printf(
       "expression stage per face (features + smile SVM + emotion SVM + measures): "
-      "median %.3f ms over %zu faces (goal < 0.5 ms for the smile)\n",
-      median(*costs), costs->size());
+      "median %.3f ms over %zu faces\n",
+      median(costs->stage_ms), costs->stage_ms.size());
+  std::printf("smile per face (features + SVM): median %.3f ms (goal < 0.5 ms)\n",
+              median(costs->smile_ms));
 
   if (!fs::exists(emotion_path)) {
     std::printf("emotions: %s missing, skipped\n", emotion_path.c_str());

@@ -12,11 +12,13 @@
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
 
 #include "tracker/genki_files.hpp"
+#include "tracker/training_progress.hpp"
 
 namespace toonface::tracker {
 namespace {
@@ -94,8 +96,11 @@ struct CvResult {
 };
 
 // Every (parameter, fold) fit runs on one of `threads` workers.
+// Rows with `copy` set (mirror images) are trained on but never scored, so
+// the CV accuracy counts each picture once.
 std::vector<CvResult> cross_validate(const std::vector<std::vector<float>>& x,
                                      const std::vector<int>& y, const std::vector<int>& fold,
+                                     const std::vector<char>& copy,
                                      const std::vector<SvmParams>& grid, int threads,
                                      const char* what) {
   std::vector<CvResult> results(grid.size());
@@ -108,7 +113,7 @@ std::vector<CvResult> cross_validate(const std::vector<std::vector<float>>& x,
   const size_t jobs = grid.size() * kFolds;
   std::atomic<size_t> next{0};
   std::atomic<size_t> done{0};
-  std::mutex print;
+  ProgressDisplay progress(std::string("train ") + what + ": grid search", jobs);
   auto worker = [&] {
     for (size_t job; (job = next++) < jobs;) {
       const size_t g = job / kFolds;
@@ -122,24 +127,27 @@ std::vector<CvResult> cross_validate(const std::vector<std::vector<float>>& x,
       const bool binary = model.class_count() == 2;
       const int first = model.labels()[0];
       for (size_t i = 0; i < x.size(); ++i) {
-        if (fold[i] != f) continue;
+        if (fold[i] != f || copy[i]) continue;
         results[g].predicted[i] = model.predict(x[i]);
         if (binary) results[g].decision[i] = model.decision_value(x[i]);
         results[g].first_label[i] = first;
       }
-      const size_t n = ++done;
-      std::lock_guard lock(print);
-      std::fprintf(stderr, "\rtrain %s: grid search %zu/%zu fits", what, n, jobs);
-      if (n == jobs) std::fprintf(stderr, "\n");
+      char detail[96];
+      std::snprintf(detail, sizeof detail, "grid point %zu/%zu (%s C=%g) fold %d/%d", g + 1,
+                    grid.size(), kernel_name(grid[g].kernel).c_str(), grid[g].c, f + 1, kFolds);
+      progress.update(++done, detail);
     }
   };
   std::vector<std::thread> pool;
   for (int t = 0; t < std::max(threads, 1); ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
+  progress.finish(std::to_string(jobs) + " fits (" + std::to_string(grid.size()) +
+                  " grid points x " + std::to_string(kFolds) + " folds)");
+  const auto scored = static_cast<double>(std::count(copy.begin(), copy.end(), 0));
   for (CvResult& r : results) {
     int correct = 0;
-    for (size_t i = 0; i < x.size(); ++i) correct += r.predicted[i] == y[i];
-    r.accuracy = static_cast<double>(correct) / static_cast<double>(x.size());
+    for (size_t i = 0; i < x.size(); ++i) correct += !copy[i] && r.predicted[i] == y[i];
+    r.accuracy = static_cast<double>(correct) / scored;
     std::fprintf(stderr, "train %s: %-6s C=%-7g gamma=%-10.3g CV accuracy %.4f\n", what,
                  kernel_name(r.params.kernel).c_str(), r.params.c, r.params.gamma, r.accuracy);
   }
@@ -168,7 +176,7 @@ Result<std::vector<int>> read_smile_labels(const std::string& path) {
 
 Result<std::vector<GenkiSample>> load_genki_samples(const std::string& genki_dir,
                                                     FaceTracker& tracker, SplitPart part, int every,
-                                                    bool progress) {
+                                                    bool progress, Mirroring mirroring) {
   const fs::path dir(genki_dir);
   Result<std::vector<int>> labels = read_smile_labels((dir / "labels.txt").string());
   if (!labels) return labels.error();
@@ -179,9 +187,12 @@ Result<std::vector<GenkiSample>> load_genki_samples(const std::string& genki_dir
   std::map<std::string, int> first_with_bytes;
   std::vector<GenkiSample> samples;
   const int n = static_cast<int>(labels->size());
+  std::optional<ProgressDisplay> display;
+  if (progress && n > 0) display.emplace("GENKI-4K: fitting landmarks", static_cast<size_t>(n));
   for (int i = 1; i <= n; ++i) {
     char name[32];
     std::snprintf(name, sizeof name, "file%04d.jpg", i);
+    if (display) display->update(static_cast<size_t>(i - 1), name);
     if (dropped->count(name) != 0) continue;
     const std::string path = (dir / name).string();
     const std::string bytes = read_file_bytes(path);
@@ -204,10 +215,16 @@ Result<std::vector<GenkiSample>> load_genki_samples(const std::string& genki_dir
     s.yaw_deg = faces.front().pose.yaw_deg;
     s.features = smile_features(work, faces.front().landmarks);
     if (s.features.empty()) continue;
+    if (mirroring == Mirroring::kTrainingPart && !held_out) {
+      cv::Mat mirrored;
+      cv::flip(work, mirrored, 1);
+      const std::vector<Face> mirrored_faces = tracker.find_faces(mirrored, true);
+      if (!mirrored_faces.empty())
+        s.mirrored_features = smile_features(mirrored, mirrored_faces.front().landmarks);
+    }
     samples.push_back(std::move(s));
-    if (progress && i % 200 == 0) std::fprintf(stderr, "\rGENKI-4K: %d/%d pictures", i, n);
   }
-  if (progress) std::fprintf(stderr, "\rGENKI-4K: %zu usable pictures\n", samples.size());
+  if (display) display->finish(std::to_string(samples.size()) + " usable pictures");
   return samples;
 }
 
@@ -238,8 +255,11 @@ Result<std::vector<CkSample>> load_ck_samples(const std::string& ck_dir, FaceTra
   std::map<int, int> rank;
   for (int s : subjects) rank.emplace(s, static_cast<int>(rank.size()));
   std::vector<CkSample> out;
+  std::optional<ProgressDisplay> display;
+  if (progress && !samples.empty()) display.emplace("CK+48: fitting landmarks", samples.size());
   size_t seen = 0;
   for (CkSample& s : samples) {
+    if (display) display->update(seen, fs::path(s.file).filename().string());
     ++seen;
     const int r = rank.at(s.subject);
     s.held_out = r % kHeldOutEvery == 0;
@@ -256,12 +276,11 @@ Result<std::vector<CkSample>> load_ck_samples(const std::string& ck_dir, FaceTra
     s.features = emotion_features(work, faces.front().landmarks);
     if (s.features.empty()) continue;
     out.push_back(std::move(s));
-    if (progress && seen % 100 == 0)
-      std::fprintf(stderr, "\rCK+48: %zu/%zu pictures", seen, samples.size());
   }
-  if (progress)
-    std::fprintf(stderr, "\rCK+48: %zu usable pictures of %zu subjects\n", out.size(),
-                 subjects.size());
+  if (display) {
+    display->finish(std::to_string(out.size()) + " usable pictures of " +
+                    std::to_string(subjects.size()) + " subjects");
+  }
   return out;
 }
 
@@ -342,10 +361,11 @@ Result<SmileFitInfo> train_smile_model(const std::string& genki_dir, const std::
   Result<std::unique_ptr<FaceTracker>> tracker = FaceTracker::create(settings);
   if (!tracker) return tracker.error();
   Result<std::vector<GenkiSample>> samples =
-      load_genki_samples(genki_dir, **tracker, SplitPart::kAll, 1, true);
+      load_genki_samples(genki_dir, **tracker, SplitPart::kAll, 1, true, Mirroring::kTrainingPart);
   if (!samples) return samples.error();
   std::vector<std::vector<float>> raw_train;
   std::vector<int> y, fold;
+  std::vector<char> copy;
   std::vector<GenkiSample> held_out;
   for (GenkiSample& s : *samples) {
     if (s.held_out) {
@@ -355,7 +375,17 @@ Result<SmileFitInfo> train_smile_model(const std::string& genki_dir, const std::
     raw_train.push_back(s.features);
     y.push_back(s.smiling);
     fold.push_back(s.fold);
+    copy.push_back(0);
+    // A smile is left-right symmetric: the mirror image doubles the training
+    // data (CV 0.9130 against 0.9117 without, linear C=0.0003 / 0.001).
+    if (!s.mirrored_features.empty()) {
+      raw_train.push_back(s.mirrored_features);
+      y.push_back(s.smiling);
+      fold.push_back(s.fold);
+      copy.push_back(1);
+    }
   }
+  const auto originals = static_cast<size_t>(std::count(copy.begin(), copy.end(), 0));
   if (raw_train.size() < 100 || held_out.empty())
     return Error{genki_dir + ": too few usable pictures (" + std::to_string(raw_train.size()) +
                  ")"};
@@ -363,11 +393,16 @@ Result<SmileFitInfo> train_smile_model(const std::string& genki_dir, const std::
   std::vector<std::vector<float>> x;
   for (const auto& r : raw_train) x.push_back(scaling.apply(r));
   const int dims = static_cast<int>(x.front().size());
-  std::fprintf(stderr, "train smile: %zu training pictures, %zu held out, %d features\n", x.size(),
-               held_out.size(), dims);
+  std::fprintf(stderr,
+               "train smile: %zu training pictures + %zu mirror images, %zu held out, %d "
+               "features\n",
+               originals, x.size() - originals, held_out.size(), dims);
 
+  // Linear only: RBF models reached no better CV accuracy (0.912 at best, on
+  // the raw or PCA-reduced features) and need hundreds of support vectors,
+  // megabytes on file.
   const std::vector<CvResult> cv =
-      cross_validate(x, y, fold, parameter_grid(dims, {0.001, 0.01}, {1, 4, 16}, {0.25, 1, 4}),
+      cross_validate(x, y, fold, copy, parameter_grid(dims, {0.0001, 0.0003, 0.001, 0.003}, {}, {}),
                      options.threads, "smile");
   const CvResult& top = *std::max_element(
       cv.begin(), cv.end(),
@@ -381,26 +416,34 @@ Result<SmileFitInfo> train_smile_model(const std::string& genki_dir, const std::
       chosen = &r;
   }
   const CvResult& best = *chosen;
-  // Out-of-fold decision values, oriented so positive = smiling.
-  std::vector<double> oof(x.size());
-  for (size_t i = 0; i < x.size(); ++i)
-    oof[i] = best.first_label[i] == 1 ? best.decision[i] : -best.decision[i];
-  const double gain = fit_logistic_gain(oof, y);
+  // Out-of-fold decision values of the pictures, oriented so positive = smiling.
+  std::vector<double> oof;
+  std::vector<int> oof_y;
+  for (size_t i = 0; i < x.size(); ++i) {
+    if (copy[i]) continue;
+    oof.push_back(best.first_label[i] == 1 ? best.decision[i] : -best.decision[i]);
+    oof_y.push_back(y[i]);
+  }
+  const double gain = fit_logistic_gain(oof, oof_y);
 
-  std::fprintf(stderr, "train smile: refitting %s C=%g gamma=%g on all %zu training pictures\n",
+  std::fprintf(stderr,
+               "train smile: refitting %s C=%g gamma=%g on all %zu training rows (with mirror "
+               "images)\n",
                kernel_name(best.params.kernel).c_str(), best.params.c, best.params.gamma, x.size());
   SmileFitInfo fit;
   fit.kernel = kernel_name(best.params.kernel);
   fit.c = best.params.c;
   fit.gamma = best.params.gamma;
-  fit.train_count = static_cast<int>(x.size());
+  fit.train_count = static_cast<int>(originals);
   fit.held_out_count = static_cast<int>(held_out.size());
   fit.cv_accuracy = best.accuracy;
   std::ostringstream description;
   description << "GENKI-4K: " << samples->size()
               << " usable crops (carry-over duplicates dropped), enlarged to 256 px, dlib "
                  "landmarks in the mapped crop box; held out: duplicate groups whose first file "
-                 "number is a multiple of 5; CV folds: (group / 5) % 5";
+                 "number is a multiple of 5; CV folds: (group / 5) % 5; trained on the "
+              << originals << " training crops and " << x.size() - originals
+              << " mirror images of them (landmarks fitted anew)";
   fit.data_description = description.str();
   const SvmModel svm = best.params.kernel == SvmKernel::kLinear
                            ? SvmModel::train(x, y, best.params).collapsed_linear(dims)
@@ -458,8 +501,9 @@ Result<EmotionFitInfo> train_emotion_model(const std::string& ck_dir, const std:
                "train emotions: %zu training pictures (%zu subjects), %zu held out (%zu "
                "subjects), %d features\n",
                x.size(), train_subjects.size(), held_out.size(), held_subjects.size(), dims);
-  const std::vector<CvResult> cv = cross_validate(
-      x, y, fold, parameter_grid(dims, {0.001, 0.01}, {1, 10}, {1}), options.threads, "emotions");
+  const std::vector<CvResult> cv = cross_validate(x, y, fold, std::vector<char>(x.size(), 0),
+                                                  parameter_grid(dims, {0.001, 0.01}, {1, 10}, {1}),
+                                                  options.threads, "emotions");
   const CvResult& best = *std::max_element(
       cv.begin(), cv.end(),
       [](const CvResult& a, const CvResult& b) { return a.accuracy < b.accuracy; });

@@ -24,17 +24,23 @@ struct GenkiSample {
   int fold = 0;                 // 0..4 for cross-validation on the training part
   double yaw_deg = 0;           // the tracker's estimate (models/pose_geometric.json)
   std::vector<float> features;  // smile_features()
+  // smile_features() of the left-right mirrored crop, landmarks fitted anew:
+  // training-part samples when asked for (augmentation), else empty.
+  std::vector<float> mirrored_features;
 };
 
 enum class SplitPart { kAll, kHeldOutOnly };
+enum class Mirroring { kNone, kTrainingPart };
 
 // Reads genki_dir (fileNNNN.jpg, labels.txt, carryover_duplicates.txt, whose
 // files are dropped), enlarges each 64 px crop to 256 px and fits landmarks
 // with find_faces(assume_face). `every`: use every n-th file only (tests).
-// Prints progress to stderr when `progress`. Errors name the file at fault.
+// Shows progress on stderr when `progress`. Errors name the file at fault.
+// kTrainingPart mirroring fits every training crop twice (twice the time).
 Result<std::vector<GenkiSample>> load_genki_samples(const std::string& genki_dir,
                                                     FaceTracker& tracker, SplitPart part,
-                                                    int every = 1, bool progress = false);
+                                                    int every = 1, bool progress = false,
+                                                    Mirroring mirroring = Mirroring::kNone);
 
 // One CK+48 image (contempt is dropped: the emotion rig has no contempt).
 struct CkSample {
@@ -80,10 +86,12 @@ struct TrainingOptions {
   std::string pose_model_path;  // for the yaw recorded with GENKI samples
 };
 
-// Grid search (kernel, C, gamma) by 5-fold CV on the training part, refit on
-// it, logistic calibration from the out-of-fold decision values, held-out
-// metrics measured on the model as written. Prints progress to stderr.
-// Takes about two minutes on two cores.
+// Grid search by 5-fold CV on the training part, refit on it, logistic
+// calibration from the out-of-fold decision values, held-out metrics
+// measured on the model as written. Shows progress on stderr. Smile: linear
+// C-SVC, training crops and their mirror images (a mirrored copy stays in its
+// original's fold and is never scored); about 4 minutes on two cores.
+// Emotions: linear and RBF; about 2.5 minutes.
 Result<SmileFitInfo> train_smile_model(const std::string& genki_dir, const std::string& out_path,
                                        const TrainingOptions& options);
 Result<EmotionFitInfo> train_emotion_model(const std::string& ck_dir, const std::string& out_path,

@@ -1,6 +1,7 @@
 #include "tracker/pose_training.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +17,7 @@
 
 #include "tracker/face_tracker.hpp"
 #include "tracker/genki_files.hpp"
+#include "tracker/training_progress.hpp"
 
 namespace toonface::tracker {
 namespace {
@@ -102,9 +104,11 @@ Result<PoseFitInfo> train_pose_model(const std::string& genki_dir, const std::st
   std::vector<Sample> samples;
   int missing = 0, detected = 0, mapped = 0;
   const int n = static_cast<int>(labels->size());
+  ProgressDisplay progress("train pose: fitting landmarks", static_cast<size_t>(std::max(n, 1)));
   for (int i = 1; i <= n; ++i) {
     char name[32];
     std::snprintf(name, sizeof name, "file%04d.jpg", i);
+    progress.update(static_cast<size_t>(i - 1), name);
     if (dropped->count(name) != 0) continue;
     const std::string path = (dir / name).string();
     const std::string bytes = read_file_bytes(path);
@@ -132,8 +136,8 @@ Result<PoseFitInfo> train_pose_model(const std::string& genki_dir, const std::st
     if (!ratios.valid) continue;
     samples.push_back(
         {ratios, (*labels)[static_cast<size_t>(i - 1)], group % options.held_out_every == 0});
-    if (i % 500 == 0) std::fprintf(stderr, "train pose: %d/%d pictures\n", i, n);
   }
+  progress.finish(std::to_string(samples.size()) + " usable pictures");
   if (missing > 0)
     std::fprintf(stderr, "train pose: %d pictures missing in %s\n", missing, genki_dir.c_str());
   if (samples.size() < 100) {

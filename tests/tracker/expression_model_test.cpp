@@ -3,6 +3,8 @@
 // damaged files are refused with one clear line.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -83,6 +85,53 @@ TEST(SmileModel, SmilingFacesScoreHigherThanNeutralOnes) {
   EXPECT_GT(median(smiling), 70);
   EXPECT_LT(median(neutral), 30);
   for (double s : smiling) EXPECT_TRUE(s >= 0 && s <= 100);
+}
+
+TEST(SmileModel, YawBinsCoverEveryNonSmilingFace) {
+  TOONFACE_REQUIRE_DATA(genki, "smile/genki4k/labels.txt");
+  auto model = SmileModel::load(model_path("smile_svm.json"));
+  ASSERT_TRUE(model.ok()) << model.error().message;
+  const SmileEvaluation e = evaluate_smile(*model, genki_held_out());
+  int neutral = 0;
+  for (const GenkiSample& s : genki_held_out()) neutral += s.smiling == 0;
+  int binned = 0;
+  for (const SmileEvaluation::YawBin& bin : e.neutral_by_yaw) {
+    std::printf("yaw [%+4.0f, %+4.0f): %3d non-smiling faces, mean smile %5.1f\n", bin.low_deg,
+                bin.low_deg + 10, bin.count, bin.mean_score);
+    EXPECT_EQ(std::fmod(bin.low_deg, 10.0), 0.0);
+    EXPECT_TRUE(bin.mean_score >= 0 && bin.mean_score <= 100);
+    binned += bin.count;
+  }
+  EXPECT_EQ(binned, neutral);
+  EXPECT_GE(e.neutral_by_yaw.size(), 2u);
+}
+
+// The training augmentation: the mirrored crop's landmarks, refitted, sit
+// where the original's mirror images are (face units: x -> -x, 48 <-> 54).
+TEST(GenkiSamples, MirroredFeaturesAreTheMirrorImage) {
+  TOONFACE_REQUIRE_DATA(genki, "smile/genki4k/labels.txt");
+  const std::string dir = (testing::data_dir() / "smile" / "genki4k").string();
+  auto samples = load_genki_samples(dir, testing::still_tracker(), SplitPart::kAll, 97, false,
+                                    Mirroring::kTrainingPart);
+  ASSERT_TRUE(samples.ok()) << samples.error().message;
+  int checked = 0;
+  std::vector<double> errors;
+  for (const GenkiSample& s : *samples) {
+    if (s.held_out) {
+      EXPECT_TRUE(s.mirrored_features.empty());
+      continue;
+    }
+    ASSERT_EQ(s.mirrored_features.size(), s.features.size());
+    // Features 0..39: points 48..67 (x, y); 48 is index 0, 54 is index 12.
+    errors.push_back(std::abs(s.mirrored_features[0] + s.features[12]) +
+                     std::abs(s.mirrored_features[1] - s.features[13]));
+    ++checked;
+  }
+  ASSERT_GE(checked, 20);
+  std::sort(errors.begin(), errors.end());
+  std::printf("mirrored mouth corner: median error %.3f face units (%d crops)\n",
+              errors[errors.size() / 2], checked);
+  EXPECT_LT(errors[errors.size() / 2], 0.05);
 }
 
 TEST(SmileModel, ScoreIsFiftyAtTheBoundaryAndMonotonic) {
