@@ -93,7 +93,7 @@ int run_bench(const BenchArgs& args) {
   PipelineParts& p = parts.value();
   const io::SourceInfo info = p.source->info();
   io::FramePool pool(2, static_cast<std::size_t>(info.width_px) * info.height_px * 3);
-  StageTimes decode, detect, landmarks, estimate, render, encode;
+  StageTimes decode, detect, flow, landmarks, estimate, track, render, encode;
   avatar::Mapper mapper(mapper_settings(config.avatar));
   cv::Mat gray;
   std::uint64_t frames = 0;
@@ -107,9 +107,15 @@ int run_bench(const BenchArgs& args) {
     const cv::Mat bgr(frame.height_px, frame.width_px, CV_8UC3, frame.pixels.data(),
                       static_cast<std::size_t>(frame.stride_bytes));
     cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+    const auto track_start = std::chrono::steady_clock::now();
     const auto state = p.tracker->track(gray, frame.capture_time_us, frame.sequence);
+    track.add_ms(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - track_start)
+            .count());
     const tracker::TrackTiming timing = p.tracker->last_timing();
+    // The detector runs in the tracker's worker, only to acquire a face.
     if (timing.detect_ms > 0) detect.add_ms(timing.detect_ms);
+    if (timing.flow_ms > 0) flow.add_ms(timing.flow_ms);
     landmarks.add_ms(timing.landmarks_ms);
     estimate.add_ms(timing.estimate_ms);
     const auto params = mapper.update(performance_of(state), 1.0 / config.output.fps);
@@ -149,8 +155,10 @@ int run_bench(const BenchArgs& args) {
   std::printf("  %-10s %9s %9s %7s\n", "stage", "median_ms", "p99_ms", "samples");
   print_stage("decode", decode);
   print_stage("detect", detect);
+  print_stage("flow", flow);
   print_stage("landmarks", landmarks);
   print_stage("estimate", estimate);
+  print_stage("track", track);  // the whole track() call
   print_stage("render", render);
   print_stage("encode", encode);
   std::printf(

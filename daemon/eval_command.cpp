@@ -128,7 +128,9 @@ Result<Frames> read_frames(const std::string& path) {
 // The tracker settings under test: the defaults, or --config's [tracker].
 TrackerConfig g_tracker_config = default_config().tracker;
 
-tracker::TrackerSettings default_settings() { return tracker_settings(g_tracker_config); }
+tracker::TrackerSettings default_settings() {
+  return tracker_settings(g_tracker_config);
+}
 
 std::unique_ptr<tracker::FaceTracker> make(const tracker::TrackerSettings& s) {
   auto t = tracker::FaceTracker::create(s);
@@ -147,14 +149,19 @@ std::vector<FaceState> track_all(tracker::FaceTracker& t, const Frames& frames) 
 }
 
 // The naive loop: detect (frame at the tracker's detect scale) and predict on
-// every frame, nothing carried over.
+// every frame, nothing carried over. scale 1: dlib's own webcam example
+// (webcam_face_pose_ex: the HOG detector on the full frame, then the
+// predictor).
 struct Naive {
   tracker::FaceDetector detector;
   tracker::LandmarkFitter fitter;
   double scale;
   std::optional<Landmarks> run(const cv::Mat& gray) {
-    cv::Mat small;
-    cv::resize(gray, small, cv::Size(), scale, scale, cv::INTER_AREA);
+    // The tracker's own rule: never below 320 px wide (dlib's 80 px window
+    // would miss the faces of a 320x240 clip at half size).
+    const double scale = std::max(this->scale, std::min(1.0, 320.0 / gray.cols));
+    cv::Mat small = gray;
+    if (scale < 1.0) cv::resize(gray, small, cv::Size(), scale, scale, cv::INTER_AREA);
     const auto boxes = detector.detect(small, 0);
     if (boxes.empty()) return std::nullopt;
     const cv::Rect& b = boxes.front();
@@ -544,11 +551,17 @@ void speed_measure(const std::string& root) {
   auto t = make(live);
   if (!naive || !t) return;
   using Clock = std::chrono::steady_clock;
-  std::vector<double> ours, base;
+  std::vector<double> ours, base, example;
   for (const cv::Mat& g : frames->gray) {
     const auto start = Clock::now();
     (void)naive->run(g);
     base.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+  }
+  Naive full{tracker::FaceDetector(), std::move(naive->fitter), 1.0};
+  for (const cv::Mat& g : frames->gray) {
+    const auto start = Clock::now();
+    (void)full.run(g);
+    example.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
   }
   // Paced like the camera, so the worker gets its time as it would live;
   // every 40th frame is black for 5 frames so re-acquisition is included.
@@ -574,12 +587,14 @@ void speed_measure(const std::string& root) {
   sched_setaffinity(0, sizeof previous, &previous);
   std::printf(
       "[8] speed video14 on one core: ours median %.2f ms, p99 %.2f ms (tracked %d/%zu, with "
-      "5-frame"
-      " black gaps every 40 frames)  | naive loop median %.2f ms, p99 %.2f ms  -> %.1fx, goal >= "
-      "10x,"
-      " p99 < 33 ms\n",
-      median(ours), percentile(ours, 0.99), tracked, frames->gray.size(), median(base),
-      percentile(base, 0.99), median(base) / median(ours));
+      "5-frame black gaps every 40 frames)\n"
+      "[8]   | naive loop at detect scale %.2f: median %.2f ms, p99 %.2f ms -> %.1fx\n"
+      "[8]   | dlib's webcam example loop (full frame): median %.2f ms, p99 %.2f ms -> %.1fx"
+      "  goal >= 10x, p99 < 33 ms\n",
+      median(ours), percentile(ours, 0.99), tracked, frames->gray.size(),
+      default_settings().detect_scale, median(base), percentile(base, 0.99),
+      median(base) / median(ours), median(example), percentile(example, 0.99),
+      median(example) / median(ours));
   std::printf("[8] tracked frames' stages (median ms): fit %.2f, flow %.2f, pose+expression %.2f\n",
               median(fit_ms), median(flow_ms), median(estimate_ms));
   std::fflush(stdout);

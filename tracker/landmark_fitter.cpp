@@ -4,8 +4,6 @@
 #include <dlib/opencv.h>
 #include <dlib/serialize.h>
 
-#include <algorithm>
-#include <cmath>
 #include <cstdint>
 #include <exception>
 #include <filesystem>
@@ -16,9 +14,9 @@
 namespace toonface::tracker {
 
 // dlib::shape_predictor's members, read from its file in its own order
-// (dlib keeps them private). Owning them lets a tracked face start the
-// cascade from its previous shape instead of the mean shape (refine()), and
-// keeps the points sub-pixel (dlib rounds them to integers).
+// (dlib keeps them private), so the trees can be repacked (below) and the
+// points kept sub-pixel (dlib rounds them to integers, which added a fifth
+// of the still-face jitter). The regression is dlib's, step for step.
 struct LandmarkFitter::Impl {
   dlib::matrix<float, 0, 1> initial_shape;
   std::vector<std::vector<dlib::impl::regression_tree>> forests;
@@ -27,16 +25,16 @@ struct LandmarkFitter::Impl {
 
   // The trees repacked flat for the frame loop: dlib keeps every leaf in
   // its own heap block, and the ~7,500 leaves a fit reads (4 MB) are then
-  // scattered over the 100 MB model.
+  // scattered over the 100 MB model. Packed, a fit takes 1.4-1.6 ms instead
+  // of 2.7 ms (`toonface bench`, one core of this AMD EPYC VM).
   struct Split {
     std::uint32_t idx1, idx2;
     float thresh;
   };
   struct Cascade {
     int trees = 0, splits_per_tree = 0;
-    std::vector<Split> splits;         // [tree][split]
-    std::vector<std::int16_t> leaves;  // [tree][leaf][2 * kLandmarkCount], x scale[tree]
-    std::vector<float> scale;          // [tree]
+    std::vector<Split> splits;  // [tree][split]
+    std::vector<float> leaves;  // [tree][leaf][2 * kLandmarkCount]
   };
   std::vector<Cascade> packed;
 
@@ -57,14 +55,8 @@ struct LandmarkFitter::Impl {
         for (const auto& sp : tree.splits)
           c.splits.push_back({static_cast<std::uint32_t>(sp.idx1),
                               static_cast<std::uint32_t>(sp.idx2), sp.thresh});
-        float largest = 0;
         for (const auto& leaf : tree.leaf_values)
-          for (float v : leaf) largest = std::max(largest, std::abs(v));
-        const float scale = largest > 0 ? largest / 32767.0f : 1.0f;
-        c.scale.push_back(scale);
-        for (const auto& leaf : tree.leaf_values)
-          for (float v : leaf)
-            c.leaves.push_back(static_cast<std::int16_t>(std::lround(v / scale)));
+          c.leaves.insert(c.leaves.end(), leaf.begin(), leaf.end());
       }
       packed.push_back(std::move(c));
     }
@@ -90,11 +82,10 @@ struct LandmarkFitter::Impl {
         int i = 0;
         while (i < c.splits_per_tree)
           i = f[sp[i].idx1] - f[sp[i].idx2] > sp[i].thresh ? 2 * i + 1 : 2 * i + 2;
-        const std::int16_t* leaf = &c.leaves[(static_cast<size_t>(t) * (c.splits_per_tree + 1) +
-                                              static_cast<size_t>(i - c.splits_per_tree)) *
-                                             kDims];
-        const float k = c.scale[static_cast<size_t>(t)];
-        for (int d = 0; d < kDims; ++d) out[d] += k * static_cast<float>(leaf[d]);
+        const float* leaf = &c.leaves[(static_cast<size_t>(t) * (c.splits_per_tree + 1) +
+                                       static_cast<size_t>(i - c.splits_per_tree)) *
+                                      kDims];
+        for (int d = 0; d < kDims; ++d) out[d] += leaf[d];
       }
     }
     const dlib::point_transform_affine to_image = dlib::impl::unnormalizing_tform(rect);

@@ -97,12 +97,7 @@ BlinkResult run_clip(const std::string& path, const BlinkTruth& truth) {
   return result;
 }
 
-// Disabled, known failure (issue 4 stays open): the thresholds were set on the
-// landmarks of the unfinished shape-model tracker (issue 3); with the plain
-// per-frame dlib fit the blink at frames 9-11 is missed (openness falls only
-// to ~0.52 of neutral before the neutral calibration has settled) and a
-// false alarm appears at 52-55. Run it with --gtest_also_run_disabled_tests.
-TEST(Blink, DISABLED_FindsTheBlinksOfVideo14) {
+TEST(Blink, FindsTheBlinksOfVideo14) {
   TOONFACE_REQUIRE_DATA(video, "video/webcam/video14.wmv");
   const BlinkResult r = run_clip(video, kVideo14);
   ASSERT_EQ(r.frames, 171);
