@@ -551,39 +551,38 @@ void speed_measure(const std::string& root) {
   auto t = make(live);
   if (!naive || !t) return;
   using Clock = std::chrono::steady_clock;
-  std::vector<double> ours, base, example;
-  for (const cv::Mat& g : frames->gray) {
-    const auto start = Clock::now();
-    (void)naive->run(g);
-    base.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
-  }
-  Naive full{tracker::FaceDetector(), std::move(naive->fitter), 1.0};
-  for (const cv::Mat& g : frames->gray) {
-    const auto start = Clock::now();
-    (void)full.run(g);
-    example.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
-  }
-  // Paced like the camera, so the worker gets its time as it would live;
-  // every 40th frame is black for 5 frames so re-acquisition is included.
+  // Every loop is paced like the camera (a frame every 1/fps s), so each
+  // meets the caches as it would live, and the worker gets its time.
   const auto period = std::chrono::microseconds(static_cast<long>(1e6 / frames->fps));
-  auto next = Clock::now();
+  auto paced = [&](auto&& step) {
+    std::vector<double> ms;
+    auto next = Clock::now();
+    for (size_t i = 0; i < frames->gray.size(); ++i) {
+      std::this_thread::sleep_until(next);
+      next += period;
+      const auto start = Clock::now();
+      step(i);
+      ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+    }
+    return ms;
+  };
+  const std::vector<double> base = paced([&](size_t i) { (void)naive->run(frames->gray[i]); });
+  Naive full{tracker::FaceDetector(), std::move(naive->fitter), 1.0};
+  const std::vector<double> example = paced([&](size_t i) { (void)full.run(frames->gray[i]); });
   int tracked = 0;
   std::vector<double> fit_ms, flow_ms, estimate_ms;
-  for (size_t i = 0; i < frames->gray.size(); ++i) {
+  // Every 40th frame is black for 5 frames so re-acquisition is included.
+  const std::vector<double> ours = paced([&](size_t i) {
     const cv::Mat g =
         (i % 40 >= 35) ? cv::Mat::zeros(frames->gray[i].size(), CV_8UC1) : frames->gray[i];
-    std::this_thread::sleep_until(next);
-    next += period;
-    const auto start = Clock::now();
     tracked += t->track(g, frames->time_us[i], i).tracked;
-    ours.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
     const tracker::TrackTiming timing = t->last_timing();
     if (timing.flow_ms > 0) {
       fit_ms.push_back(timing.landmarks_ms);
       flow_ms.push_back(timing.flow_ms);
       estimate_ms.push_back(timing.estimate_ms);
     }
-  }
+  });
   sched_setaffinity(0, sizeof previous, &previous);
   std::printf(
       "[8] speed video14 on one core: ours median %.2f ms, p99 %.2f ms (tracked %d/%zu, with "
