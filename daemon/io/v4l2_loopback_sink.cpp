@@ -82,6 +82,15 @@ class V4l2LoopbackSink final : public FrameSink {
     parm.parm.output.timeperframe.denominator = static_cast<std::uint32_t>(options_.fps);
     (void)xioctl(fd_, VIDIOC_S_PARM, &parm);
 
+    // Frames go in with write(), but v4l2loopback (0.12) marks an opener as
+    // its writer only on STREAMON. Without it, an exclusive_caps=1 device
+    // offers no capture until the first write (early readers get ENODEV),
+    // and after we close it offers no output either: a restarted daemon
+    // finds "not a V4L2 output device" until the module is reloaded. With
+    // it the device is a camera from here on. Not fatal where unsupported.
+    v4l2_buf_type stream_type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+    (void)xioctl(fd_, VIDIOC_STREAMON, &stream_type);
+
     buffer_.resize(frame_bytes_);
     sws_.reset(sws_getContext(w, h, AV_PIX_FMT_RGBA, w, h,
                               yuyv ? AV_PIX_FMT_YUYV422 : AV_PIX_FMT_YUV420P, SWS_BILINEAR, nullptr,

@@ -2,12 +2,15 @@
 // coverage and landmark error.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <optional>
 #include <sstream>
 
 #include "tests/support/data_dir.hpp"
@@ -28,6 +31,137 @@ std::vector<cv::Mat> read_gray_frames(const std::string& path, double* fps) {
     frames.push_back(gray.clone());
   }
   return frames;
+}
+
+// Frames of default.wmv where the CLM reference's head is still: rotation
+// < 0.5 deg and translation < 3 mm between neighbours over +-2 frames (the
+// selection `toonface eval -m 3` uses).
+std::vector<bool> still_frames(const std::string& pose_path, size_t n) {
+  std::vector<std::array<double, 6>> pose;
+  std::ifstream in(pose_path);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream f(line);
+    double frame, ms, one;
+    std::array<double, 6> p{};
+    if (f >> frame >> ms >> one >> p[0] >> p[1] >> p[2] >> p[3] >> p[4] >> p[5]) pose.push_back(p);
+  }
+  std::vector<bool> still(n, false);
+  for (size_t t = 2; t + 2 < std::min(n, pose.size()); ++t) {
+    bool ok = true;
+    for (size_t u = t - 2; u < t + 2 && ok; ++u) {
+      for (int k = 0; k < 3; ++k) ok = ok && std::abs(pose[u + 1][k] - pose[u][k]) < 3.0;
+      for (int k = 3; k < 6; ++k)
+        ok = ok && std::abs(pose[u + 1][k] - pose[u][k]) * 180 / M_PI < 0.5;
+    }
+    still[t] = ok;
+  }
+  return still;
+}
+
+// Mean |second difference| of the points / outer-eye distance on still frames.
+double jitter(const std::vector<std::optional<Landmarks>>& shapes, const std::vector<bool>& still) {
+  double sum = 0;
+  int n = 0;
+  for (size_t t = 1; t + 1 < shapes.size(); ++t) {
+    if (!still[t] || !shapes[t - 1] || !shapes[t] || !shapes[t + 1]) continue;
+    const Landmarks &a = *shapes[t - 1], &b = *shapes[t], &c = *shapes[t + 1];
+    double s = 0;
+    for (int i = 0; i < kLandmarkCount; ++i)
+      s += cv::norm(a.points_px[i] - 2 * b.points_px[i] + c.points_px[i]);
+    sum += s / kLandmarkCount / cv::norm(b.points_px[36] - b.points_px[45]);
+    ++n;
+  }
+  return n ? sum / n : 0;
+}
+
+std::vector<std::optional<Landmarks>> track_shapes(FaceTracker& tracker,
+                                                   const std::vector<cv::Mat>& frames,
+                                                   std::vector<double>* yaw_deg = nullptr) {
+  std::vector<std::optional<Landmarks>> shapes;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const FaceState s = tracker.track(frames[i], static_cast<std::int64_t>(i) * 66'667, i);
+    shapes.push_back(s.tracked ? std::optional(s.face.landmarks) : std::nullopt);
+    if (yaw_deg) yaw_deg->push_back(s.tracked ? s.face.pose.yaw_deg : 0.0);
+  }
+  return shapes;
+}
+
+// Issue 3, measure 3: the One Euro filters in the shape model's parameter
+// space at least halve the still-face jitter of the same fit without them
+// (measured 0.36 of it; 0.35 of raw per-frame dlib's in `toonface eval`).
+TEST(AcquireTrack, SmoothingHalvesTheJitterOfAStillFace) {
+  TOONFACE_REQUIRE_DATA(video, "video/webcam/default.wmv");
+  TOONFACE_REQUIRE_DATA(pose_ref, "video/webcam/clm_reference/default_pose.txt");
+  const std::vector<cv::Mat> frames = read_gray_frames(video, nullptr);
+  const std::vector<bool> still = still_frames(pose_ref, frames.size());
+  ASSERT_GT(std::count(still.begin(), still.end(), true), 50);
+  auto smoothed = testing::make_tracker();
+  auto raw = testing::make_tracker({.smoothing = false});
+  ASSERT_TRUE(smoothed && raw);
+  const double with = jitter(track_shapes(*smoothed, frames), still);
+  const double without = jitter(track_shapes(*raw, frames), still);
+  std::printf("still-face jitter: %.4f smoothed, %.4f unsmoothed (ratio %.2f)\n", with, without,
+              with / without);
+  ASSERT_GT(without, 0);
+  EXPECT_LE(with, 0.5 * without);
+}
+
+// Issue 3, measure 4: the smoothed yaw of video14 trails the unsmoothed one
+// by at most a frame (the lag that maximises their cross-correlation).
+TEST(AcquireTrack, SmoothedYawLagsTheRawYawByAtMostOneFrame) {
+  TOONFACE_REQUIRE_DATA(video, "video/webcam/video14.wmv");
+  const std::vector<cv::Mat> frames = read_gray_frames(video, nullptr);
+  auto smoothed = testing::make_tracker();
+  auto raw = testing::make_tracker({.smoothing = false});
+  ASSERT_TRUE(smoothed && raw);
+  std::vector<double> a, b;
+  track_shapes(*smoothed, frames, &a);
+  track_shapes(*raw, frames, &b);
+  int best_lag = 0;
+  double best = -1e300;
+  for (int lag = -5; lag <= 5; ++lag) {
+    double c = 0;
+    for (int t = 10; t + 10 < static_cast<int>(a.size()); ++t) c += a[t] * b[t - lag];
+    if (c > best) best = c, best_lag = lag;
+  }
+  std::printf("smoothed yaw lag: %d frame(s)\n", best_lag);
+  EXPECT_GE(best_lag, 0);
+  EXPECT_LE(best_lag, 1);
+}
+
+// Per-user neutral pose: with neutral_pose_frames = N the median pose of the
+// first N tracked frames is subtracted from every later one.
+TEST(AcquireTrack, NeutralPoseOffsetIsTheMedianOfTheFirstFrames) {
+  TOONFACE_REQUIRE_DATA(video, "video/webcam/default.wmv");
+  std::vector<cv::Mat> frames = read_gray_frames(video, nullptr);
+  frames.resize(60);
+  constexpr int kNeutral = 15;
+  auto plain = testing::make_tracker();
+  auto neutral = testing::make_tracker({.neutral_pose_frames = kNeutral});
+  ASSERT_TRUE(plain && neutral);
+  std::vector<HeadPose> a, b;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const auto t = static_cast<std::int64_t>(i) * 66'667;
+    const FaceState p = plain->track(frames[i], t, i), n = neutral->track(frames[i], t, i);
+    ASSERT_EQ(p.tracked, n.tracked) << i;
+    if (p.tracked) a.push_back(p.face.pose), b.push_back(n.face.pose);
+  }
+  ASSERT_GT(a.size(), 2u * kNeutral);
+  auto median_of_first = [&](double HeadPose::*angle) {
+    std::vector<double> v;
+    for (int i = 0; i < kNeutral; ++i) v.push_back(a[i].*angle);
+    std::nth_element(v.begin(), v.begin() + kNeutral / 2, v.end());
+    return v[kNeutral / 2];
+  };
+  const double yaw0 = median_of_first(&HeadPose::yaw_deg);
+  const double pitch0 = median_of_first(&HeadPose::pitch_deg);
+  std::printf("neutral pose of the first %d frames: yaw %.2f, pitch %.2f deg\n", kNeutral, yaw0,
+              pitch0);
+  for (size_t i = kNeutral; i < a.size(); ++i) {
+    EXPECT_NEAR(b[i].yaw_deg, a[i].yaw_deg - yaw0, 1e-6) << i;
+    EXPECT_NEAR(b[i].pitch_deg, a[i].pitch_deg - pitch0, 1e-6) << i;
+  }
 }
 
 TEST(AcquireTrack, BlackFramesLoseTheFaceAtOnceAndItIsFoundWithinHalfASecond) {
@@ -166,11 +300,12 @@ TEST(AcquireTrack, FindsMostAfwFacesWithSmallLandmarkError) {
   const double mean_nme = r.nme_sum / std::max(1, r.found);
   std::printf("AFW every 4th: found %d/%d (%.1f%%), NME %.2f%%\n", r.found, r.images,
               100 * coverage, 100 * mean_nme);
-  EXPECT_GE(coverage, 0.80);
-  // The issue's goal is 2.5%; measured 3.9% here (plain dlib 3.4% on the
+  // Measured 82/85 (96.5%); the issue's goal over all 337 is 95%.
+  EXPECT_GE(coverage, 0.93);
+  // The issue's goal is 2.5%; measured 3.82% here (plain dlib 3.4% on the
   // faces it finds, which exclude the hard ones we add). The bound catches a
-  // broken fit or box mapping (those give > 10%), not the goal.
-  EXPECT_LE(mean_nme, 0.045);
+  // worse fit or box mapping, not the goal.
+  EXPECT_LE(mean_nme, 0.041);
 }
 
 }  // namespace

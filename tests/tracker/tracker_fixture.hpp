@@ -16,9 +16,16 @@ inline std::string pose_model_path() {
   return (source_dir() / "models" / "pose_geometric.json").string();
 }
 
+struct TrackerOptions {
+  bool smoothing = true;  // false: the One Euro filters off
+  int neutral_pose_frames = 0;
+};
+
 // A fresh tracker (track() keeps state between frames).
-inline std::unique_ptr<tracker::FaceTracker> make_tracker() {
+inline std::unique_ptr<tracker::FaceTracker> make_tracker(TrackerOptions options = {}) {
   tracker::TrackerSettings settings;
+  if (!options.smoothing) settings.rigid_filter.min_cutoff_hz = 0;
+  settings.neutral_pose_frames = options.neutral_pose_frames;
   settings.pose_model_path = pose_model_path();
   settings.pdm_path = (source_dir() / "models" / "pdm_68.json").string();
   settings.face3d_path = (source_dir() / "models" / "face3d_68.json").string();

@@ -37,6 +37,23 @@ load_loopback() {
     card_label=toonface-exclusive,toonface-shared max_buffers=4 &&
     wait_node "$excl" && wait_node "$shared"
 }
+# v4l2loopback offers a capture device (exclusive_caps=1: says it is one at
+# all; both: has a format to negotiate) only once a writer has written its
+# first frame; toonface logs "running" before its first render, so a reader
+# started at once got ENODEV "Not a video capture device" from ffmpeg. Its
+# sysfs "format" attribute is empty until then (read without opening the
+# device, which would not change the state either).
+wait_writer() { # DEV [TIMEOUT_S]
+  local attr="/sys/class/video4linux/${1#/dev/}/format" format=""
+  local deadline=$((SECONDS + ${2:-60}))
+  while [ $SECONDS -lt $deadline ]; do
+    format=$(cat "$attr" 2>/dev/null)
+    [ -n "$format" ] && echo "TFTEST INFO $1 has a writer: $format at $(uptime_s) s" && return 0
+    sleep 0.2
+  done
+  echo "TFTEST INFO $1 got no frame within ${2:-60} s" >&2
+  return 1
+}
 wait_node() {
   for _ in $(seq 50); do
     [ -c "$1" ] && return 0
@@ -71,7 +88,8 @@ v4l2_format = "$format"
 level = "info"
 EOF
   tf_log="/tmp/$name.log"
-  "$toonface" run --config "/tmp/$name.toml" >"$tf_log" 2>&1 &
+  # shellcheck disable=SC2086 # TF_GUEST_ENV / tf_extra_env: NAME=VALUE words
+  env ${TF_GUEST_ENV:-} ${tf_extra_env:-} "$toonface" run --config "/tmp/$name.toml" >"$tf_log" 2>&1 &
   tf_pid=$!
   echo "TFTEST INFO $name: toonface started at $(uptime_s) s"
   # Loading dlib's model and compiling llvmpipe's shaders is slow under
@@ -158,13 +176,16 @@ vcam_case() { # FORMAT SIZE
     fail "$name" "toonface did not start"
     return
   }
-  echo "TFTEST INFO $name: toonface writing at $(uptime_s) s"
   local dev label
   local devices="$excl $shared"
   [ "${TF_VCAM_DEVICES:-both}" = exclusive ] && devices=$excl
   for dev in $devices; do
     label=exclusive
     [ "$dev" = "$shared" ] && label=shared
+    wait_writer "$dev" || {
+      fail "$name.$label" "toonface wrote no frame to $dev"
+      continue
+    }
     rm -f /tmp/ff.rgb /tmp/ctl.raw /tmp/ctl.rgb
     if timeout 60 ffmpeg -nostdin -loglevel error -y -f v4l2 -i "$dev" -frames:v 60 \
       -f rawvideo -pix_fmt rgb24 /tmp/ff.rgb 2>/tmp/ff.err; then
@@ -232,6 +253,7 @@ test_consumers() {
     fail consumers "toonface did not start"
     return
   }
+  wait_writer "$excl"
   sleep 2
   local i
   for i in 1 2; do
@@ -258,6 +280,7 @@ test_loss() {
     fail loss "toonface did not start"
     return
   }
+  wait_writer "$excl"
   sleep 1
   v4l2-ctl -d "$cap" --set-ctrl disconnect=1 2>/tmp/loss.err || fail loss.disconnect "$(cat /tmp/loss.err)"
   sleep 1
@@ -314,7 +337,7 @@ test_compliance() {
       fail "compliance.$format" "toonface did not start"
       continue
     }
-    sleep 1
+    wait_writer "$excl"
     v4l2-ctl -d "$excl" --all >/tmp/all.txt 2>&1
     v4l2-ctl -d "$excl" --list-formats-ext >/tmp/fmts.txt 2>&1
     local problems=""
@@ -339,6 +362,44 @@ test_compliance() {
   done
 }
 
+# Frame rate inside the guest (not in "all"; for tuning the rig): the
+# renderer alone (bench_render, if built), then toonface run (vivid ->
+# loopback) for TF_SPEED_S seconds under each of TF_SPEED_VARIANTS
+# (";"-separated, each a list of NAME=VALUE, "" = as is).
+test_speed() {
+  local bench="$TF_BUILD/bench/bench_render"
+  if [ -x "$bench" ]; then
+    local t0=$SECONDS
+    # shellcheck disable=SC2086
+    timeout 300 env ${TF_GUEST_ENV:-} "$bench" --benchmark_filter='kid/640' 2>&1 |
+      grep -E 'pinned|BM_Render' | sed 's/^/  /'
+    echo "TFTEST INFO speed.bench_render took $((SECONDS - t0)) s"
+  fi
+  local variants variant line rendered wall
+  IFS=';' read -r -a variants <<<"${TF_SPEED_VARIANTS:-}"
+  [ ${#variants[@]} -eq 0 ] && variants=("")
+  for variant in "${variants[@]}"; do
+    local t0=$SECONDS
+    tf_extra_env=$variant start_toonface speed "v4l2:$cap" 640x480 yuyv "$excl" || {
+      fail "speed[$variant]" "toonface did not start"
+      continue
+    }
+    local startup=$((SECONDS - t0))
+    sleep "${TF_SPEED_S:-20}"
+    stop_toonface
+    sed -n '1,12p' "$tf_log" | cut -c12-140 | sed 's/^/  /'
+    line=$(grep 'frames: ' "$tf_log" | tail -n1)
+    rendered=$(echo "$line" | grep -o 'rendered [0-9]*' | awk '{print $2}')
+    wall=$(echo "$line" | grep -o '; [0-9.]* s' | awk '{print $2}')
+    if [ -n "$rendered" ] && [ -n "$wall" ]; then
+      pass "speed[$variant]" "startup ${startup} s, $(awk -v r="$rendered" -v w="$wall" \
+        'BEGIN {printf "%.2f fps (%d frames in %.1f s)", r / w, r, w}'); ${line#*frames: }"
+    else
+      fail "speed[$variant]" "no frame report: $(tail -n 3 "$tf_log" | tr '\n' ' ')"
+    fi
+  done
+}
+
 echo "TFTEST INFO guest $(uname -r), tests: $TF_TESTS"
 test_rig || exit 1
 want capture && test_capture
@@ -346,4 +407,5 @@ want vcam && test_vcam
 want consumers && test_consumers
 want loss && test_loss
 want compliance && test_compliance
+[[ " $TF_TESTS " == *" speed "* ]] && test_speed
 echo "TFTEST INFO guest finished at $(uptime_s) s"

@@ -10,7 +10,11 @@
 # Env: TF_VCAM_FORMATS / TF_VCAM_SIZES / TF_VCAM_DEVICES (=exclusive) narrow
 #      the virtual-camera matrix;
 #      TF_V4L2_TIMEOUT_S (default 270) kills a guest that hangs;
-#      TF_V4L2_CACHE (default BUILD_DIR/v4l2-cache) holds the fetched kernel.
+#      TF_V4L2_CACHE (default BUILD_DIR/v4l2-cache) holds the fetched kernel;
+#      TF_QEMU_CPU / TF_QEMU_SMP / TF_QEMU_ACCEL / TF_QEMU_MEM override the
+#      emulated machine; TF_GUEST_ENV (e.g. "LP_NUM_THREADS=1") is set for
+#      toonface in the guest; TF_SPEED_VARIANTS ("ENV;ENV", ";"-separated)
+#      and TF_SPEED_S are the `speed` group's settings (see guest.sh).
 set -uo pipefail
 
 die() {
@@ -78,6 +82,9 @@ TF_REFS='$refs'
 TF_VCAM_FORMATS='${TF_VCAM_FORMATS:-}'
 TF_VCAM_SIZES='${TF_VCAM_SIZES:-}'
 TF_VCAM_DEVICES='${TF_VCAM_DEVICES:-}'
+TF_GUEST_ENV='${TF_GUEST_ENV:-}'
+TF_SPEED_VARIANTS='${TF_SPEED_VARIANTS:-}'
+TF_SPEED_S='${TF_SPEED_S:-}'
 EOF
 (cd "$initrd_root" && find . | "$busybox_bin" cpio -o -H newc 2>/dev/null | gzip -1) >"$work/initrd.gz"
 
@@ -85,7 +92,8 @@ log="$build/v4l2-guest.log"
 echo "v4l2 rig: booting (timeout ${timeout_s} s, serial log $log)"
 boot=$(date +%s)
 timeout --kill-after=5 "$timeout_s" qemu-system-x86_64 \
-  -machine q35 -accel tcg,thread=multi -cpu max -smp 2 -m 3072 \
+  -machine q35 -accel "${TF_QEMU_ACCEL:-tcg,thread=multi}" -cpu "${TF_QEMU_CPU:-max}" \
+  -smp "${TF_QEMU_SMP:-2}" -m "${TF_QEMU_MEM:-3072}" \
   -display none -monitor none -serial "file:$log" -net none -no-reboot \
   -kernel "$modules/boot/vmlinuz-$abi" -initrd "$work/initrd.gz" \
   -append "console=ttyS0 panic=-1 loglevel=4 rdinit=/init" \
