@@ -365,10 +365,11 @@ test_compliance() {
 # Frame rate inside the guest (not in "all"; for tuning the rig): the
 # renderer alone (bench_render, if built), then toonface run (vivid ->
 # loopback) for TF_SPEED_S seconds under each of TF_SPEED_VARIANTS
-# (";"-separated, each a list of NAME=VALUE, "" = as is).
+# (";"-separated, each a list of NAME=VALUE, "" = as is). TF_SPEED_BENCH=0
+# skips bench_render.
 test_speed() {
   local bench="$TF_BUILD/bench/bench_render"
-  if [ -x "$bench" ]; then
+  if [ -x "$bench" ] && [ "${TF_SPEED_BENCH:-1}" != 0 ]; then
     local t0=$SECONDS
     # shellcheck disable=SC2086
     timeout 300 env ${TF_GUEST_ENV:-} "$bench" --benchmark_filter='kid/640' 2>&1 |

@@ -55,7 +55,7 @@ chroot /host /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/tmp \
   TF_BUILD="$TF_BUILD" TF_SOURCE="$TF_SOURCE" TF_MODULES="$TF_MODULES" TF_TESTS="$TF_TESTS" \
   TF_DATA="$TF_DATA" TF_REFS="$TF_REFS" TF_VCAM_FORMATS="${TF_VCAM_FORMATS:-}" TF_VCAM_SIZES="${TF_VCAM_SIZES:-}" \
   TF_VCAM_DEVICES="${TF_VCAM_DEVICES:-}" TF_GUEST_ENV="${TF_GUEST_ENV:-}" \
-  TF_SPEED_VARIANTS="${TF_SPEED_VARIANTS:-}" TF_SPEED_S="${TF_SPEED_S:-}" /bin/bash "$TF_SOURCE/tests/v4l2/guest.sh"
+  TF_SPEED_VARIANTS="${TF_SPEED_VARIANTS:-}" TF_SPEED_S="${TF_SPEED_S:-}" TF_SPEED_BENCH="${TF_SPEED_BENCH:-}" /bin/bash "$TF_SOURCE/tests/v4l2/guest.sh"
 echo "TFTEST GUEST_EXIT $?"
 echo "TFTEST DONE"
 sync

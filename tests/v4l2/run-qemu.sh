@@ -85,6 +85,7 @@ TF_VCAM_DEVICES='${TF_VCAM_DEVICES:-}'
 TF_GUEST_ENV='${TF_GUEST_ENV:-}'
 TF_SPEED_VARIANTS='${TF_SPEED_VARIANTS:-}'
 TF_SPEED_S='${TF_SPEED_S:-}'
+TF_SPEED_BENCH='${TF_SPEED_BENCH:-}'
 EOF
 (cd "$initrd_root" && find . | "$busybox_bin" cpio -o -H newc 2>/dev/null | gzip -1) >"$work/initrd.gz"
 
