@@ -32,6 +32,7 @@
 #include "tracker/pose_model.hpp"
 #include "tracker/shape_model.hpp"
 #include "tracker/still_detector.hpp"
+#include "tracker/track_measures.hpp"
 
 namespace toonface::daemon {
 namespace {
@@ -246,51 +247,11 @@ void still_measures(const std::string& root, int every) {
   }
 }
 
-// Mean absolute second difference / outer-eye distance over `still` frames.
-double jitter(const std::vector<std::optional<Landmarks>>& shapes, const std::vector<bool>& still) {
-  std::vector<double> v;
-  for (size_t t = 1; t + 1 < shapes.size(); ++t) {
-    if (!still[t] || !shapes[t - 1] || !shapes[t] || !shapes[t + 1]) continue;
-    const Landmarks &a = *shapes[t - 1], &b = *shapes[t], &c = *shapes[t + 1];
-    const double iod = cv::norm(b.points_px[36] - b.points_px[45]);
-    double s = 0;
-    for (int i = 0; i < tracker::kLandmarkCount; ++i)
-      s += cv::norm(a.points_px[i] - 2 * b.points_px[i] + c.points_px[i]);
-    v.push_back(s / tracker::kLandmarkCount / iod);
-  }
-  return mean(v);
-}
-
 std::vector<std::optional<Landmarks>> shapes_of(const std::vector<FaceState>& states) {
   std::vector<std::optional<Landmarks>> out;
   for (const auto& s : states)
     out.push_back(s.tracked ? std::optional(s.face.landmarks) : std::nullopt);
   return out;
-}
-
-// Frames where the CLM reference says the head is still: its rotation moves
-// < 0.5 deg and its translation < 3 mm between neighbouring frames over +-2.
-std::vector<bool> still_frames(const std::string& pose_path, size_t n) {
-  std::vector<std::array<double, 6>> pose;
-  std::ifstream in(pose_path);
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream f(line);
-    double frame, ms, one;
-    std::array<double, 6> p{};
-    if (f >> frame >> ms >> one >> p[0] >> p[1] >> p[2] >> p[3] >> p[4] >> p[5]) pose.push_back(p);
-  }
-  std::vector<bool> still(n, false);
-  for (size_t t = 2; t + 2 < std::min(n, pose.size()); ++t) {
-    bool ok = true;
-    for (size_t u = t - 2; u < t + 2 && ok; ++u) {
-      for (int k = 0; k < 3; ++k) ok = ok && std::abs(pose[u + 1][k] - pose[u][k]) < 3.0;
-      for (int k = 3; k < 6; ++k)
-        ok = ok && std::abs(pose[u + 1][k] - pose[u][k]) * 180 / M_PI < 0.5;
-    }
-    still[t] = ok;
-  }
-  return still;
 }
 
 void stability_measure(const std::string& root) {
@@ -307,38 +268,19 @@ void stability_measure(const std::string& root) {
   unsmoothed.rigid_filter.min_cutoff_hz = 0;
   auto plain = make(unsmoothed);
   const auto unfiltered = shapes_of(track_all(*plain, *frames));
-  const auto still =
-      still_frames(root + "/video/webcam/clm_reference/default_pose.txt", frames->gray.size());
+  const auto found = tracker::still_frames(root + "/video/webcam/clm_reference/default_pose.txt",
+                                           frames->gray.size());
+  if (!found) return fail(found.error().message);
+  const std::vector<bool>& still = found.value();
   const long n_still = std::count(still.begin(), still.end(), true);
-  const double j_raw = jitter(raw, still), j_ours = jitter(tracked, still),
-               j_unf = jitter(unfiltered, still);
+  const double j_raw = tracker::still_face_jitter(raw, still),
+               j_ours = tracker::still_face_jitter(tracked, still),
+               j_unf = tracker::still_face_jitter(unfiltered, still);
   std::printf(
       "[3] stability default.wmv (%ld still frames): ours %.4f  (tracking without the filter %.4f)"
       "  | baseline raw per-frame dlib %.4f  -> ratio %.2f, goal <= 0.5\n",
       n_still, j_ours, j_unf, j_raw, j_ours / j_raw);
   std::fflush(stdout);
-}
-
-// Delay (frames) maximising the correlation of smoothed[t + d] with raw[t].
-int best_delay(const std::vector<double>& raw, const std::vector<double>& smooth) {
-  int best = 0;
-  double best_r = -2;
-  for (int d = -5; d <= 5; ++d) {
-    std::vector<double> a, b;
-    for (int t = 0; t < static_cast<int>(raw.size()); ++t) {
-      if (t + d < 0 || t + d >= static_cast<int>(smooth.size())) continue;
-      if (std::isnan(raw[t]) || std::isnan(smooth[t + d])) continue;
-      a.push_back(raw[t]), b.push_back(smooth[t + d]);
-    }
-    const double ma = mean(a), mb = mean(b);
-    double sab = 0, saa = 0, sbb = 0;
-    for (size_t i = 0; i < a.size(); ++i)
-      sab += (a[i] - ma) * (b[i] - mb), saa += (a[i] - ma) * (a[i] - ma),
-          sbb += (b[i] - mb) * (b[i] - mb);
-    const double r = sab / std::sqrt(saa * sbb);
-    if (r > best_r) best_r = r, best = d;
-  }
-  return best;
 }
 
 void lag_measure(const std::string& root) {
@@ -389,7 +331,7 @@ void lag_measure(const std::string& root) {
         "[4] yaw vs CLM Ry on video14: r = %.3f smoothed, %.3f unsmoothed  | naive loop %.3f\n",
         r_with(smooth), r_with(raw), r_with(nv));
   }
-  const int d = best_delay(raw, smooth);
+  const int d = tracker::trailing_frames(raw, smooth);
   std::printf(
       "[4] lag video14 yaw: smoothed trails the unsmoothed track by %d frame(s)  | baseline 0 (no "
       "filter)  goal <= 1\n",

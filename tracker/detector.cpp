@@ -20,24 +20,8 @@ FaceDetector::FaceDetector(FaceDetector&&) noexcept = default;
 FaceDetector& FaceDetector::operator=(FaceDetector&&) noexcept = default;
 
 std::vector<cv::Rect> FaceDetector::detect(const cv::Mat& gray, int upsample_times) {
-  TOONFACE_CHECK(gray.type() == CV_8UC1, "FaceDetector::detect needs an 8-bit grey image");
-  TOONFACE_CHECK(upsample_times >= 0, "upsample_times must be >= 0");
-  cv::Mat work = gray;
-  const int factor = 1 << upsample_times;
-  if (factor > 1) cv::resize(gray, work, cv::Size(), factor, factor, cv::INTER_LINEAR);
-  // The dlib detector only allocates and reads pixels; the library's own
-  // exceptions (bad_alloc) are left to abort like any allocation failure.
-  const dlib::cv_image<unsigned char> image(work);
-  const std::vector<dlib::rectangle> found = impl_->detector(image);
-
   std::vector<cv::Rect> boxes;
-  boxes.reserve(found.size());
-  for (const auto& r : found) {
-    boxes.emplace_back(static_cast<int>(r.left() / factor), static_cast<int>(r.top() / factor),
-                       static_cast<int>(r.width() / factor), static_cast<int>(r.height() / factor));
-  }
-  std::stable_sort(boxes.begin(), boxes.end(),
-                   [](const cv::Rect& a, const cv::Rect& b) { return a.area() > b.area(); });
+  for (const Scored& s : detect_scored(gray, upsample_times, 0.0)) boxes.push_back(s.box);
   return boxes;
 }
 
@@ -49,6 +33,8 @@ std::vector<FaceDetector::Scored> FaceDetector::detect_scored(const cv::Mat& gra
   cv::Mat work = gray;
   const int factor = 1 << upsample_times;
   if (factor > 1) cv::resize(gray, work, cv::Size(), factor, factor, cv::INTER_LINEAR);
+  // The dlib detector only allocates and reads pixels; the library's own
+  // exceptions (bad_alloc) are left to abort like any allocation failure.
   const dlib::cv_image<unsigned char> image(work);
   std::vector<dlib::rect_detection> found;
   impl_->detector(image, found, adjust_threshold);

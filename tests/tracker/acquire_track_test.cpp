@@ -16,6 +16,7 @@
 #include "tests/support/data_dir.hpp"
 #include "tests/tracker/tracker_fixture.hpp"
 #include "tracker/shape_model.hpp"
+#include "tracker/track_measures.hpp"
 
 namespace toonface::tracker {
 namespace {
@@ -33,48 +34,6 @@ std::vector<cv::Mat> read_gray_frames(const std::string& path, double* fps) {
   return frames;
 }
 
-// Frames of default.wmv where the CLM reference's head is still: rotation
-// < 0.5 deg and translation < 3 mm between neighbours over +-2 frames (the
-// selection `toonface eval -m 3` uses).
-std::vector<bool> still_frames(const std::string& pose_path, size_t n) {
-  std::vector<std::array<double, 6>> pose;
-  std::ifstream in(pose_path);
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream f(line);
-    double frame, ms, one;
-    std::array<double, 6> p{};
-    if (f >> frame >> ms >> one >> p[0] >> p[1] >> p[2] >> p[3] >> p[4] >> p[5]) pose.push_back(p);
-  }
-  std::vector<bool> still(n, false);
-  for (size_t t = 2; t + 2 < std::min(n, pose.size()); ++t) {
-    bool ok = true;
-    for (size_t u = t - 2; u < t + 2 && ok; ++u) {
-      for (int k = 0; k < 3; ++k) ok = ok && std::abs(pose[u + 1][k] - pose[u][k]) < 3.0;
-      for (int k = 3; k < 6; ++k)
-        ok = ok && std::abs(pose[u + 1][k] - pose[u][k]) * 180 / M_PI < 0.5;
-    }
-    still[t] = ok;
-  }
-  return still;
-}
-
-// Mean |second difference| of the points / outer-eye distance on still frames.
-double jitter(const std::vector<std::optional<Landmarks>>& shapes, const std::vector<bool>& still) {
-  double sum = 0;
-  int n = 0;
-  for (size_t t = 1; t + 1 < shapes.size(); ++t) {
-    if (!still[t] || !shapes[t - 1] || !shapes[t] || !shapes[t + 1]) continue;
-    const Landmarks &a = *shapes[t - 1], &b = *shapes[t], &c = *shapes[t + 1];
-    double s = 0;
-    for (int i = 0; i < kLandmarkCount; ++i)
-      s += cv::norm(a.points_px[i] - 2 * b.points_px[i] + c.points_px[i]);
-    sum += s / kLandmarkCount / cv::norm(b.points_px[36] - b.points_px[45]);
-    ++n;
-  }
-  return n ? sum / n : 0;
-}
-
 std::vector<std::optional<Landmarks>> track_shapes(FaceTracker& tracker,
                                                    const std::vector<cv::Mat>& frames,
                                                    std::vector<double>* yaw_deg = nullptr) {
@@ -82,7 +41,7 @@ std::vector<std::optional<Landmarks>> track_shapes(FaceTracker& tracker,
   for (size_t i = 0; i < frames.size(); ++i) {
     const FaceState s = tracker.track(frames[i], static_cast<std::int64_t>(i) * 66'667, i);
     shapes.push_back(s.tracked ? std::optional(s.face.landmarks) : std::nullopt);
-    if (yaw_deg) yaw_deg->push_back(s.tracked ? s.face.pose.yaw_deg : 0.0);
+    if (yaw_deg) yaw_deg->push_back(s.tracked ? s.face.pose.yaw_deg : std::nan(""));
   }
   return shapes;
 }
@@ -94,13 +53,15 @@ TEST(AcquireTrack, SmoothingHalvesTheJitterOfAStillFace) {
   TOONFACE_REQUIRE_DATA(video, "video/webcam/default.wmv");
   TOONFACE_REQUIRE_DATA(pose_ref, "video/webcam/clm_reference/default_pose.txt");
   const std::vector<cv::Mat> frames = read_gray_frames(video, nullptr);
-  const std::vector<bool> still = still_frames(pose_ref, frames.size());
+  const Result<std::vector<bool>> found = still_frames(pose_ref, frames.size());
+  ASSERT_TRUE(found.ok()) << found.error().message;
+  const std::vector<bool>& still = found.value();
   ASSERT_GT(std::count(still.begin(), still.end(), true), 50);
   auto smoothed = testing::make_tracker();
   auto raw = testing::make_tracker({.smoothing = false});
   ASSERT_TRUE(smoothed && raw);
-  const double with = jitter(track_shapes(*smoothed, frames), still);
-  const double without = jitter(track_shapes(*raw, frames), still);
+  const double with = still_face_jitter(track_shapes(*smoothed, frames), still);
+  const double without = still_face_jitter(track_shapes(*raw, frames), still);
   std::printf("still-face jitter: %.4f smoothed, %.4f unsmoothed (ratio %.2f)\n", with, without,
               with / without);
   ASSERT_GT(without, 0);
@@ -118,13 +79,8 @@ TEST(AcquireTrack, SmoothedYawLagsTheRawYawByAtMostOneFrame) {
   std::vector<double> a, b;
   track_shapes(*smoothed, frames, &a);
   track_shapes(*raw, frames, &b);
-  int best_lag = 0;
-  double best = -1e300;
-  for (int lag = -5; lag <= 5; ++lag) {
-    double c = 0;
-    for (int t = 10; t + 10 < static_cast<int>(a.size()); ++t) c += a[t] * b[t - lag];
-    if (c > best) best = c, best_lag = lag;
-  }
+  // The first frames wait for acquisition; the same in both runs.
+  const int best_lag = trailing_frames(b, a);
   std::printf("smoothed yaw lag: %d frame(s)\n", best_lag);
   EXPECT_GE(best_lag, 0);
   EXPECT_LE(best_lag, 1);

@@ -1,0 +1,32 @@
+// The tracker's video measures (issue 3), shared by `toonface eval` and the
+// tests so both score the same thing.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/result.hpp"
+#include "tracker/face.hpp"
+
+namespace toonface::tracker {
+
+// Frames where a CLM-framework reference pose file (frame, ms, 1, Tx, Ty, Tz
+// in mm, Rx, Ry, Rz in rad per line) says the head is still: rotation moves
+// < 0.5 deg and translation < 3 mm between neighbours over +-2 frames.
+// Guarantees size n (frames past the file's end are not still).
+Result<std::vector<bool>> still_frames(const std::string& pose_path, size_t n);
+
+// Mean absolute second difference of the 68 points divided by the outer-eye
+// distance (points 36, 45), over the `still` frames whose neighbours are
+// tracked too. 0 when there is none. Requires still.size() == shapes.size().
+double still_face_jitter(const std::vector<std::optional<Landmarks>>& shapes,
+                         const std::vector<bool>& still);
+
+// The shift d in [-max_shift, max_shift] that maximises the Pearson
+// correlation of raw[t] with smooth[t + d] (NaN entries skipped): how many
+// frames `smooth` trails `raw`.
+int trailing_frames(const std::vector<double>& raw, const std::vector<double>& smooth,
+                    int max_shift = 5);
+
+}  // namespace toonface::tracker
