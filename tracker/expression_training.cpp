@@ -398,12 +398,13 @@ Result<SmileFitInfo> train_smile_model(const std::string& genki_dir, const std::
                "features\n",
                originals, x.size() - originals, held_out.size(), dims);
 
-  // Linear only: RBF models reached no better CV accuracy (0.912 at best, on
-  // the raw or PCA-reduced features) and need hundreds of support vectors,
-  // megabytes on file.
-  const std::vector<CvResult> cv =
-      cross_validate(x, y, fold, copy, parameter_grid(dims, {0.0001, 0.0003, 0.001, 0.003}, {}, {}),
-                     options.threads, "smile");
+  // Linear C around the optimum, and one RBF point (the best of a wider RBF
+  // sweep: CV 0.910-0.912 on the raw or PCA-reduced features) so the kernel
+  // is chosen by the same cross-validation; RBF models need hundreds of
+  // support vectors, megabytes on file.
+  const std::vector<CvResult> cv = cross_validate(
+      x, y, fold, copy, parameter_grid(dims, {0.0001, 0.0003, 0.001, 0.003}, {4}, {1}),
+      options.threads, "smile");
   const CvResult& top = *std::max_element(
       cv.begin(), cv.end(),
       [](const CvResult& a, const CvResult& b) { return a.accuracy < b.accuracy; });

@@ -123,8 +123,12 @@ TEST(Preview, UnderXvfbTheWindowShowsFramesAndTheOutputIsComplete) {
   EXPECT_LE(std::stol(drawn[1]), std::stol(rendered[1])) << r.err;
   const auto p = probe(out, dir.path());
   ASSERT_TRUE(p.has_value());
-  // Paced by the clock, a loaded machine may skip a late tick or two.
-  EXPECT_NEAR(static_cast<double>(p->frames), kChangeLightingFramesAt30, 6);
+  // Paced by the clock, and ctest runs other tests beside this one: a loaded
+  // machine skips late ticks (150 of 176 seen here with a qemu guest running),
+  // so only a bound; the exact count is checked without the window
+  // (NoDisplay...).
+  EXPECT_GT(static_cast<double>(p->frames), 0.5 * kChangeLightingFramesAt30);
+  EXPECT_LE(static_cast<double>(p->frames), kChangeLightingFramesAt30 + 1);
   EXPECT_EQ(p->frames, std::stol(rendered[1]));  // every rendered frame reached the file
 }
 

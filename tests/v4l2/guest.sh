@@ -65,6 +65,11 @@ wait_node() {
 
 # toonface run in the background with a config made from the arguments;
 # sets tf_pid and tf_log. Waits until it logs "running".
+# The camera runs at 5 fps (tf_input_fps): under TCG the tracker, busy with
+# every camera frame, takes the CPU the renderer needs. Measured with the
+# speed group (-cpu max -smp 2 MTTCG, 640x480 out, no readers): 3.2-3.7 fps
+# rendered with the camera at 30 fps, 4.4 fps at 5 fps; the renderer alone
+# (bench_render) does 4.0 fps. The tests here need frames, not tracking.
 start_toonface() { # NAME INPUT OUT_SIZE FORMAT TARGET...
   local name=$1 input=$2 size=$3 format=$4
   shift 4
@@ -75,7 +80,7 @@ start_toonface() { # NAME INPUT OUT_SIZE FORMAT TARGET...
 source = "$input"
 width = 640
 height = 480
-fps = 30
+fps = ${tf_input_fps:-5}
 timeout_ms = 1000
 reopen_interval_ms = 500
 [output]
@@ -365,8 +370,9 @@ test_compliance() {
 # Frame rate inside the guest (not in "all"; for tuning the rig): the
 # renderer alone (bench_render, if built), then toonface run (vivid ->
 # loopback) for TF_SPEED_S seconds under each of TF_SPEED_VARIANTS
-# (";"-separated, each a list of NAME=VALUE, "" = as is). TF_SPEED_BENCH=0
-# skips bench_render.
+# (";"-separated, each a list of NAME=VALUE, "" = as is) at each of
+# TF_SPEED_SIZES (default 640x480), the camera at TF_SPEED_INPUT_FPS
+# (default 5, as in the other groups). TF_SPEED_BENCH=0 skips bench_render.
 test_speed() {
   local bench="$TF_BUILD/bench/bench_render"
   if [ -x "$bench" ] && [ "${TF_SPEED_BENCH:-1}" != 0 ]; then
@@ -379,25 +385,29 @@ test_speed() {
   local variants variant line rendered wall
   IFS=';' read -r -a variants <<<"${TF_SPEED_VARIANTS:-}"
   [ ${#variants[@]} -eq 0 ] && variants=("")
-  for variant in "${variants[@]}"; do
-    local t0=$SECONDS
-    tf_extra_env=$variant start_toonface speed "v4l2:$cap" 640x480 yuyv "$excl" || {
-      fail "speed[$variant]" "toonface did not start"
-      continue
-    }
-    local startup=$((SECONDS - t0))
-    sleep "${TF_SPEED_S:-20}"
-    stop_toonface
-    sed -n '1,12p' "$tf_log" | cut -c12-140 | sed 's/^/  /'
-    line=$(grep 'frames: ' "$tf_log" | tail -n1)
-    rendered=$(echo "$line" | grep -o 'rendered [0-9]*' | awk '{print $2}')
-    wall=$(echo "$line" | grep -o '; [0-9.]* s' | awk '{print $2}')
-    if [ -n "$rendered" ] && [ -n "$wall" ]; then
-      pass "speed[$variant]" "startup ${startup} s, $(awk -v r="$rendered" -v w="$wall" \
-        'BEGIN {printf "%.2f fps (%d frames in %.1f s)", r / w, r, w}'); ${line#*frames: }"
-    else
-      fail "speed[$variant]" "no frame report: $(tail -n 3 "$tf_log" | tr '\n' ' ')"
-    fi
+  local size
+  for size in ${TF_SPEED_SIZES:-640x480}; do
+    for variant in "${variants[@]}"; do
+      local t0=$SECONDS
+      tf_extra_env=$variant tf_input_fps=${TF_SPEED_INPUT_FPS:-5} \
+        start_toonface speed "v4l2:$cap" "$size" yuyv "$excl" || {
+        fail "speed.${size}[$variant]" "toonface did not start"
+        continue
+      }
+      local startup=$((SECONDS - t0))
+      sleep "${TF_SPEED_S:-20}"
+      stop_toonface
+      grep -o 'renderer: .*' "$tf_log" | sed 's/^/  /'
+      line=$(grep 'frames: ' "$tf_log" | tail -n1)
+      rendered=$(echo "$line" | grep -o 'rendered [0-9]*' | awk '{print $2}')
+      wall=$(echo "$line" | grep -o '; [0-9.]* s' | awk '{print $2}')
+      if [ -n "$rendered" ] && [ -n "$wall" ]; then
+        pass "speed.${size}[$variant]" "startup ${startup} s, $(awk -v r="$rendered" -v w="$wall" \
+          'BEGIN {printf "%.2f fps (%d frames in %.1f s)", r / w, r, w}'); ${line#*frames: }"
+      else
+        fail "speed.${size}[$variant]" "no frame report: $(tail -n 3 "$tf_log" | tr '\n' ' ')"
+      fi
+    done
   done
 }
 

@@ -86,6 +86,8 @@ TF_GUEST_ENV='${TF_GUEST_ENV:-}'
 TF_SPEED_VARIANTS='${TF_SPEED_VARIANTS:-}'
 TF_SPEED_S='${TF_SPEED_S:-}'
 TF_SPEED_BENCH='${TF_SPEED_BENCH:-}'
+TF_SPEED_SIZES='${TF_SPEED_SIZES:-}'
+TF_SPEED_INPUT_FPS='${TF_SPEED_INPUT_FPS:-}'
 EOF
 (cd "$initrd_root" && find . | "$busybox_bin" cpio -o -H newc 2>/dev/null | gzip -1) >"$work/initrd.gz"
 
