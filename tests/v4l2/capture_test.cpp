@@ -115,7 +115,10 @@ TEST_P(VividCapture, DeliversColourBarsWithDriverTimestamps) {
   // say which, and each timestamp must sit where its sequence number puts it
   // on the nominal frame grid. vivid stamps a buffer when its thread fills
   // it, and the very first fill after STREAMON may come late, so the grid is
-  // anchored at the median offset and frame 0 only has to come first.
+  // anchored at the median offset and frame 0 only has to come first. A
+  // fill can come late by more than half a frame when the emulated guest is
+  // descheduled (23.8 ms at 25 fps seen on a loaded 2-core host), so the
+  // bound is one interval: the sequence numbers already say which slot.
   EXPECT_EQ(times.front(), 0);
   std::uint64_t gaps = 0;
   std::vector<double> offsets_us;
@@ -133,7 +136,7 @@ TEST_P(VividCapture, DeliversColourBarsWithDriverTimestamps) {
   for (std::size_t i = 0; i < offsets_us.size(); ++i) {
     const double jitter_us = offsets_us[i] - median_offset_us;
     worst_jitter_us = std::max(worst_jitter_us, std::abs(jitter_us));
-    EXPECT_LT(std::abs(jitter_us), interval_us / 2)
+    EXPECT_LT(std::abs(jitter_us), interval_us)
         << "frame " << i + 1 << " (sequence " << sequences[i + 1] << ") is off the frame grid";
   }
   // The rate the timestamps show, end to end, is the one the driver granted.
