@@ -181,6 +181,10 @@ vcam_case() { # FORMAT SIZE
     fail "$name" "toonface did not start"
     return
   }
+  # A reader needs 60 frames: 1280x720 renders at ~1 fps under TCG (a 60 s
+  # limit killed v4l2-ctl at 1.29 fps), 640x480 at 2-4 fps.
+  local limit=60
+  [ "$size" = 1280x720 ] && limit=150
   local dev label
   local devices="$excl $shared"
   [ "${TF_VCAM_DEVICES:-both}" = exclusive ] && devices=$excl
@@ -192,13 +196,13 @@ vcam_case() { # FORMAT SIZE
       continue
     }
     rm -f /tmp/ff.rgb /tmp/ctl.raw /tmp/ctl.rgb
-    if timeout 60 ffmpeg -nostdin -loglevel error -y -f v4l2 -i "$dev" -frames:v 60 \
+    if timeout "$limit" ffmpeg -nostdin -loglevel error -y -f v4l2 -i "$dev" -frames:v 60 \
       -f rawvideo -pix_fmt rgb24 /tmp/ff.rgb 2>/tmp/ff.err; then
       report_check "$name.$label.ffmpeg" /tmp/ff.rgb "$size"
     else
       fail "$name.$label.ffmpeg" "ffmpeg failed: $(tail -n 2 /tmp/ff.err | tr '\n' ' ')"
     fi
-    if timeout 60 v4l2-ctl -d "$dev" --stream-mmap --stream-count=60 --stream-to=/tmp/ctl.raw \
+    if timeout "$limit" v4l2-ctl -d "$dev" --stream-mmap --stream-count=60 --stream-to=/tmp/ctl.raw \
       >/dev/null 2>/tmp/ctl.err && to_rgb /tmp/ctl.raw "$pixfmt" "$size" /tmp/ctl.rgb; then
       report_check "$name.$label.v4l2-ctl" /tmp/ctl.rgb "$size"
     else
