@@ -7,8 +7,6 @@
 //
 // Run: build/bench/bench_render [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
-#include <sched.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -23,6 +21,7 @@
 
 #include "avatar/renderer.hpp"
 #include "avatar/rig.hpp"
+#include "common/pinned_runs.hpp"
 
 namespace {
 
@@ -106,34 +105,14 @@ BENCHMARK_CAPTURE(BM_Render, kid_no_aa, std::string("kid_noaa"))->Apply(sizes);
 }  // namespace
 
 int main(int argc, char** argv) {
-  const long online = sysconf(_SC_NPROCESSORS_ONLN);
-  int status_all = 0;
-  for (int cores : {1, 2}) {
-    if (cores > online) {
-      std::printf("(skipping %d cores: only %ld online)\n", cores, online);
-      continue;
-    }
-    std::fflush(stdout);
-    const pid_t child = fork();
-    if (child == 0) {
-      // Pin before any GL thread starts so every thread inherits the set.
-      cpu_set_t set;
-      CPU_ZERO(&set);
-      for (int c = 0; c < cores; ++c) CPU_SET(c, &set);
-      sched_setaffinity(0, sizeof set, &set);
-      setenv("LP_NUM_THREADS", cores == 1 ? "0" : "2", 1);
-      g_cores = cores;
-      std::printf("=== pinned to %d core(s), LP_NUM_THREADS=%s\n", cores,
-                  std::getenv("LP_NUM_THREADS"));
-      benchmark::Initialize(&argc, argv);
-      benchmark::RunSpecifiedBenchmarks();
-      benchmark::Shutdown();
-      std::fflush(stdout);
-      _exit(0);
-    }
-    int status = 0;
-    waitpid(child, &status, 0);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) status_all = 1;
-  }
-  return status_all;
+  return toonface::run_pinned([&](int cores) {
+    setenv("LP_NUM_THREADS", cores == 1 ? "0" : "2", 1);
+    g_cores = cores;
+    std::printf("=== pinned to %d core(s), LP_NUM_THREADS=%s\n", cores,
+                std::getenv("LP_NUM_THREADS"));
+    benchmark::Initialize(&argc, argv);
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+  });
 }

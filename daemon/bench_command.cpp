@@ -1,7 +1,5 @@
 // `toonface bench`: per-stage and end-to-end timings, on one core and on two.
-#include <sched.h>
 #include <spdlog/spdlog.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -9,6 +7,7 @@
 #include <fstream>
 #include <opencv2/imgproc.hpp>
 
+#include "common/pinned_runs.hpp"
 #include "daemon/assemble.hpp"
 #include "daemon/commands.hpp"
 #include "daemon/logging.hpp"
@@ -18,56 +17,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string cpu_model() {
-  std::ifstream cpuinfo("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(cpuinfo, line)) {
-    if (line.starts_with("model name")) {
-      const auto colon = line.find(':');
-      if (colon != std::string::npos) return line.substr(colon + 2);
-    }
-  }
-  return "unknown CPU";
-}
-
 void print_stage(const char* name, const StageTimes& times) {
   std::printf("  %-10s %9.2f %9.2f %7zu\n", name, times.median_ms(), times.p99_ms(), times.count());
-}
-
-// Each configuration runs in its own process, pinned before exec, so every
-// thread (ours and llvmpipe's) starts with the affinity.
-int run_pinned_children(const BenchArgs& args) {
-  const long online = sysconf(_SC_NPROCESSORS_ONLN);
-  int status_all = kExitOk;
-  for (int cores : {1, 2}) {
-    if (cores > online) {
-      std::printf("(skipping %d cores: only %ld online)\n", cores, online);
-      continue;
-    }
-    std::fflush(stdout);
-    const pid_t child = fork();
-    if (child == 0) {
-      cpu_set_t set;
-      CPU_ZERO(&set);
-      for (int c = 0; c < cores; ++c) CPU_SET(c, &set);
-      sched_setaffinity(0, sizeof set, &set);
-      const std::string cores_text = std::to_string(cores);
-      const char* child_argv[] = {"toonface",         "bench", args.input.c_str(), "--cores",
-                                  cores_text.c_str(), nullptr};
-      execv("/proc/self/exe", const_cast<char* const*>(child_argv));
-      _exit(127);
-    }
-    int status = 0;
-    waitpid(child, &status, 0);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) status_all = kExitFailure;
-  }
-  return status_all;
 }
 
 }  // namespace
 
 int run_bench(const BenchArgs& args) {
-  if (args.cores == 0) return run_pinned_children(args);
+  if (args.cores == 0) {
+    return run_pinned([&](int cores) {
+      BenchArgs pinned = args;
+      pinned.cores = cores;
+      return run_bench(pinned);
+    });
+  }
   setup_logging("warn");
 
   Config config = default_config();
