@@ -31,14 +31,7 @@ Result<EmotionModel> EmotionModel::load(const std::string& path) {
         return Error{path + ": classes differ from anger, disgust, fear, joy, sadness, surprise"};
     }
     EmotionFitInfo fit;
-    fit.data_description = m.at("data").get<std::string>();
-    fit.kernel = m.at("kernel").get<std::string>();
-    fit.c = m.at("c").get<double>();
-    fit.gamma = m.at("gamma").get<double>();
-    fit.train_count = m.at("train_count").get<int>();
-    fit.held_out_count = m.at("held_out_count").get<int>();
-    fit.cv_accuracy = m.at("cv_accuracy").get<double>();
-    fit.held_out_accuracy = m.at("held_out_accuracy").get<double>();
+    static_cast<SvmFitSummary&>(fit) = read_fit_summary(m);
     fit.held_out_class_accuracy = m.at("held_out_class_accuracy").get<std::array<double, 6>>();
     fit.held_out_confusion = m.at("held_out_confusion").get<std::array<std::array<int, 6>, 6>>();
     return EmotionModel(std::move(file).value(), std::move(fit));
@@ -50,19 +43,10 @@ Result<EmotionModel> EmotionModel::load(const std::string& path) {
 Status EmotionModel::save(const std::string& path) const {
   SvmFile out = file_;
   std::vector<std::string> names(kEmotionNames.begin(), kEmotionNames.end());
-  out.fields = {
-      {"classes", names},
-      {"data", fit_.data_description},
-      {"kernel", fit_.kernel},
-      {"c", fit_.c},
-      {"gamma", fit_.gamma},
-      {"train_count", fit_.train_count},
-      {"held_out_count", fit_.held_out_count},
-      {"cv_accuracy", fit_.cv_accuracy},
-      {"held_out_accuracy", fit_.held_out_accuracy},
-      {"held_out_class_accuracy", fit_.held_out_class_accuracy},
-      {"held_out_confusion", fit_.held_out_confusion},
-  };
+  out.fields = fit_summary_json(fit_);
+  out.fields["classes"] = names;
+  out.fields["held_out_class_accuracy"] = fit_.held_out_class_accuracy;
+  out.fields["held_out_confusion"] = fit_.held_out_confusion;
   return save_svm_file(path, kEmotionModelFormat, kEmotionModelVersion, out);
 }
 

@@ -21,15 +21,7 @@ inline constexpr int kEmotionModelVersion = 1;
 inline constexpr std::array<const char*, kEmotionCount> kEmotionNames = {
     "anger", "disgust", "fear", "joy", "sadness", "surprise"};
 
-struct EmotionFitInfo {
-  std::string data_description;
-  std::string kernel;
-  double c = 0;
-  double gamma = 0;
-  int train_count = 0;
-  int held_out_count = 0;
-  double cv_accuracy = 0;
-  double held_out_accuracy = 0;
+struct EmotionFitInfo : SvmFitSummary {  // cv_accuracy: folds by subject
   std::array<double, kEmotionCount> held_out_class_accuracy{};
   // confusion[true][predicted], held-out image counts.
   std::array<std::array<int, kEmotionCount>, kEmotionCount> held_out_confusion{};

@@ -18,14 +18,7 @@ Result<SmileModel> SmileModel::load(const std::string& path) {
   try {
     const nlohmann::json& m = file->fields;
     SmileFitInfo fit;
-    fit.data_description = m.at("data").get<std::string>();
-    fit.kernel = m.at("kernel").get<std::string>();
-    fit.c = m.at("c").get<double>();
-    fit.gamma = m.at("gamma").get<double>();
-    fit.train_count = m.at("train_count").get<int>();
-    fit.held_out_count = m.at("held_out_count").get<int>();
-    fit.cv_accuracy = m.at("cv_accuracy").get<double>();
-    fit.held_out_accuracy = m.at("held_out_accuracy").get<double>();
+    static_cast<SvmFitSummary&>(fit) = read_fit_summary(m);
     fit.held_out_auc = m.at("held_out_auc").get<double>();
     const double gain = m.at("logistic_gain").get<double>();
     if (!(gain > 0)) return Error{path + ": logistic_gain must be > 0"};
@@ -41,19 +34,10 @@ Result<SmileModel> SmileModel::load(const std::string& path) {
 
 Status SmileModel::save(const std::string& path) const {
   SvmFile out = file_;
-  out.fields = {
-      {"data", fit_.data_description},
-      {"kernel", fit_.kernel},
-      {"c", fit_.c},
-      {"gamma", fit_.gamma},
-      {"train_count", fit_.train_count},
-      {"held_out_count", fit_.held_out_count},
-      {"cv_accuracy", fit_.cv_accuracy},
-      {"held_out_accuracy", fit_.held_out_accuracy},
-      {"held_out_auc", fit_.held_out_auc},
-      {"logistic_gain", logistic_gain_},
-      {"score", "100 / (1 + exp(-logistic_gain * d)), d = SVM decision value, > 0 smiling"},
-  };
+  out.fields = fit_summary_json(fit_);
+  out.fields["held_out_auc"] = fit_.held_out_auc;
+  out.fields["logistic_gain"] = logistic_gain_;
+  out.fields["score"] = "100 / (1 + exp(-logistic_gain * d)), d = SVM decision value, > 0 smiling";
   return save_svm_file(path, kSmileModelFormat, kSmileModelVersion, out);
 }
 

@@ -17,15 +17,7 @@ inline constexpr int kSmileModelVersion = 1;
 
 // What the trainer measured, stored in the file so a test can check that the
 // committed model still reproduces it.
-struct SmileFitInfo {
-  std::string data_description;
-  std::string kernel;  // "linear" or "rbf"
-  double c = 0;
-  double gamma = 0;
-  int train_count = 0;
-  int held_out_count = 0;
-  double cv_accuracy = 0;  // 5-fold, on the training part, chosen parameters
-  double held_out_accuracy = 0;
+struct SmileFitInfo : SvmFitSummary {  // cv_accuracy: 5-fold
   double held_out_auc = 0;
 };
 

@@ -104,4 +104,30 @@ Status save_svm_file(const std::string& path, const std::string& format, int ver
   return {};
 }
 
+SvmFitSummary read_fit_summary(const nlohmann::json& m) {
+  SvmFitSummary fit;
+  fit.data_description = m.at("data").get<std::string>();
+  fit.kernel = m.at("kernel").get<std::string>();
+  fit.c = m.at("c").get<double>();
+  fit.gamma = m.at("gamma").get<double>();
+  fit.train_count = m.at("train_count").get<int>();
+  fit.held_out_count = m.at("held_out_count").get<int>();
+  fit.cv_accuracy = m.at("cv_accuracy").get<double>();
+  fit.held_out_accuracy = m.at("held_out_accuracy").get<double>();
+  return fit;
+}
+
+nlohmann::json fit_summary_json(const SvmFitSummary& fit) {
+  return {
+      {"data", fit.data_description},
+      {"kernel", fit.kernel},
+      {"c", fit.c},
+      {"gamma", fit.gamma},
+      {"train_count", fit.train_count},
+      {"held_out_count", fit.held_out_count},
+      {"cv_accuracy", fit.cv_accuracy},
+      {"held_out_accuracy", fit.held_out_accuracy},
+  };
+}
+
 }  // namespace toonface::tracker

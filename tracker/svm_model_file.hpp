@@ -23,6 +23,23 @@ struct Standardizer {
   std::vector<float> apply(const std::vector<float>& x) const;
 };
 
+// What every trained SVM file records about its fit (the models add their
+// own figures). The key names below are the files' (format version 1).
+struct SvmFitSummary {
+  std::string data_description;  // "data"
+  std::string kernel;            // "linear" or "rbf"
+  double c = 0;
+  double gamma = 0;
+  int train_count = 0;
+  int held_out_count = 0;
+  double cv_accuracy = 0;  // on the training part, the chosen parameters
+  double held_out_accuracy = 0;
+};
+// Throws nlohmann::json::exception on a missing or mistyped key (callers
+// turn it into an Error naming the file).
+SvmFitSummary read_fit_summary(const nlohmann::json& fields);
+nlohmann::json fit_summary_json(const SvmFitSummary& fit);
+
 struct SvmFile {
   std::vector<FeatureBlock> layout;
   Standardizer scaling;

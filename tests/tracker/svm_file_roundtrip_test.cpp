@@ -1,0 +1,73 @@
+// The committed expression models survive save() and load() unchanged: the
+// fit summary both share (tracker/svm_model_file.hpp) and each one's own
+// figures, and the same outputs for the same features.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+
+#include "tests/support/data_dir.hpp"
+#include "tracker/emotion_model.hpp"
+#include "tracker/expression_features.hpp"
+#include "tracker/smile_model.hpp"
+
+namespace toonface::tracker {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<float> random_features(int count) {
+  std::mt19937 rng(3);
+  std::normal_distribution<float> value(0.0f, 1.0f);
+  std::vector<float> out(static_cast<size_t>(count));
+  for (float& v : out) v = value(rng);
+  return out;
+}
+
+void expect_same_summary(const SvmFitSummary& a, const SvmFitSummary& b) {
+  EXPECT_EQ(a.data_description, b.data_description);
+  EXPECT_EQ(a.kernel, b.kernel);
+  EXPECT_EQ(a.c, b.c);
+  EXPECT_EQ(a.gamma, b.gamma);
+  EXPECT_EQ(a.train_count, b.train_count);
+  EXPECT_EQ(a.held_out_count, b.held_out_count);
+  EXPECT_EQ(a.cv_accuracy, b.cv_accuracy);
+  EXPECT_EQ(a.held_out_accuracy, b.held_out_accuracy);
+}
+
+TEST(SvmFileRoundTrip, SmileModelSavesAndLoadsBackTheSame) {
+  const auto original =
+      SmileModel::load((testing::source_dir() / "models/smile_svm.json").string());
+  ASSERT_TRUE(original.ok()) << original.error().message;
+  const fs::path copy = fs::temp_directory_path() / "toonface_smile_roundtrip.json";
+  ASSERT_TRUE(original->save(copy.string()).ok());
+  const auto loaded = SmileModel::load(copy.string());
+  fs::remove(copy);
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  expect_same_summary(original->fit(), loaded->fit());
+  EXPECT_EQ(original->fit().held_out_auc, loaded->fit().held_out_auc);
+  EXPECT_GT(original->fit().held_out_count, 0);
+  const auto features = random_features(feature_count(smile_feature_layout()));
+  EXPECT_DOUBLE_EQ(original->score(features), loaded->score(features));
+}
+
+TEST(SvmFileRoundTrip, EmotionModelSavesAndLoadsBackTheSame) {
+  const auto original =
+      EmotionModel::load((testing::source_dir() / "models/emotion_svm.json").string());
+  ASSERT_TRUE(original.ok()) << original.error().message;
+  const fs::path copy = fs::temp_directory_path() / "toonface_emotion_roundtrip.json";
+  ASSERT_TRUE(original->save(copy.string()).ok());
+  const auto loaded = EmotionModel::load(copy.string());
+  fs::remove(copy);
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  expect_same_summary(original->fit(), loaded->fit());
+  EXPECT_EQ(original->fit().held_out_class_accuracy, loaded->fit().held_out_class_accuracy);
+  EXPECT_EQ(original->fit().held_out_confusion, loaded->fit().held_out_confusion);
+  const auto features = random_features(feature_count(emotion_feature_layout()));
+  const Emotions a = original->probabilities(features), b = loaded->probabilities(features);
+  for (int i = 0; i < kEmotionCount; ++i)
+    EXPECT_DOUBLE_EQ(a.p[static_cast<size_t>(i)], b.p[static_cast<size_t>(i)]);
+}
+
+}  // namespace
+}  // namespace toonface::tracker
