@@ -154,39 +154,23 @@ std::vector<CvResult> cross_validate(const std::vector<std::vector<float>>& x,
   return results;
 }
 
-Result<std::vector<int>> read_smile_labels(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return Error{path + ": cannot open GENKI labels"};
-  std::vector<int> labels;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    std::istringstream fields(line);
-    int smile = -1;
-    if (!(fields >> smile) || (smile != 0 && smile != 1)) {
-      return Error{path + ": line " + std::to_string(labels.size() + 1) +
-                   " does not start with a 0/1 smile label"};
-    }
-    labels.push_back(smile);
-  }
-  return labels;
-}
-
 }  // namespace
 
 Result<std::vector<GenkiSample>> load_genki_samples(const std::string& genki_dir,
                                                     FaceTracker& tracker, SplitPart part, int every,
                                                     bool progress, Mirroring mirroring) {
   const fs::path dir(genki_dir);
-  Result<std::vector<int>> labels = read_smile_labels((dir / "labels.txt").string());
-  if (!labels) return labels.error();
+  Result<std::vector<GenkiLabel>> read = read_genki_labels((dir / "labels.txt").string());
+  if (!read) return read.error();
+  std::vector<int> labels;
+  for (const GenkiLabel& l : read.value()) labels.push_back(l.smile);
   Result<std::set<std::string>> dropped =
       read_genki_carryovers((dir / "carryover_duplicates.txt").string());
   if (!dropped) return dropped.error();
   // Groups need every file's bytes, even when only some files are used.
   std::map<std::string, int> first_with_bytes;
   std::vector<GenkiSample> samples;
-  const int n = static_cast<int>(labels->size());
+  const int n = static_cast<int>(labels.size());
   std::optional<ProgressDisplay> display;
   if (progress && n > 0) display.emplace("GENKI-4K: fitting landmarks", static_cast<size_t>(n));
   for (int i = 1; i <= n; ++i) {
@@ -208,7 +192,7 @@ Result<std::vector<GenkiSample>> load_genki_samples(const std::string& genki_dir
     if (faces.empty()) continue;
     GenkiSample s;
     s.file_number = i;
-    s.smiling = (*labels)[static_cast<size_t>(i - 1)];
+    s.smiling = labels[static_cast<size_t>(i - 1)];
     s.group = group;
     s.held_out = held_out;
     s.fold = (group / kHeldOutEvery) % kFolds;

@@ -22,23 +22,13 @@ Result<std::vector<GenkiFace>> load_genki_faces(const std::string& genki_dir, Fa
                                                 int work_size_px, int held_out_every) {
   namespace fs = std::filesystem;
   const fs::path dir(genki_dir);
-  const std::string labels_path = (dir / "labels.txt").string();
-  std::ifstream labels_in(labels_path);
-  if (!labels_in) return Error{labels_path + ": cannot open GENKI labels"};
+  Result<std::vector<GenkiLabel>> read = read_genki_labels((dir / "labels.txt").string());
+  if (!read) return read.error();
+  // Signs as `train pose` reads them off the data (docs/pose.md): GENKI's
+  // yaw is positive toward the image's right, so it is negated.
   std::vector<HeadPose> labels;
-  std::string line;
-  while (std::getline(labels_in, line)) {
-    if (line.empty()) continue;
-    std::istringstream fields(line);
-    int smile = 0;
-    double yaw = 0, pitch = 0, roll = 0;
-    if (!(fields >> smile >> yaw >> pitch >> roll))
-      return Error{labels_path + ": line " + std::to_string(labels.size() + 1) +
-                   " is not `smile yaw pitch roll`"};
-    // Signs as `train pose` reads them off the data (docs/pose.md): GENKI's
-    // yaw is positive toward the image's right, so it is negated.
-    labels.push_back({-yaw * kDegPerRad, pitch * kDegPerRad, roll * kDegPerRad});
-  }
+  for (const GenkiLabel& l : read.value())
+    labels.push_back({-l.yaw_rad * kDegPerRad, l.pitch_rad * kDegPerRad, l.roll_rad * kDegPerRad});
   Result<std::set<std::string>> carryovers =
       read_genki_carryovers((dir / "carryover_duplicates.txt").string());
   if (!carryovers) return carryovers.error();

@@ -34,25 +34,6 @@ struct Sample {
   bool held_out;
 };
 
-Result<std::vector<Label>> read_labels(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return Error{path + ": cannot open GENKI labels"};
-  std::vector<Label> labels;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    std::istringstream fields(line);
-    int smile = 0;
-    Label label{};
-    if (!(fields >> smile >> label.yaw_rad >> label.pitch_rad >> label.roll_rad)) {
-      return Error{path + ": line " + std::to_string(labels.size() + 1) +
-                   " is not `smile yaw pitch roll`"};
-    }
-    labels.push_back(label);
-  }
-  return labels;
-}
-
 double pearson(const std::vector<double>& a, const std::vector<double>& b) {
   const double n = static_cast<double>(a.size());
   double ma = 0, mb = 0;
@@ -87,8 +68,10 @@ Result<PoseFitInfo> train_pose_model(const std::string& genki_dir, const std::st
                                      const PoseTrainingOptions& options) {
   namespace fs = std::filesystem;
   const fs::path dir(genki_dir);
-  Result<std::vector<Label>> labels = read_labels((dir / "labels.txt").string());
-  if (!labels) return labels.error();
+  Result<std::vector<GenkiLabel>> read = read_genki_labels((dir / "labels.txt").string());
+  if (!read) return read.error();
+  std::vector<Label> labels;
+  for (const GenkiLabel& l : read.value()) labels.push_back({l.yaw_rad, l.pitch_rad, l.roll_rad});
   Result<std::set<std::string>> dropped =
       read_genki_carryovers((dir / "carryover_duplicates.txt").string());
   if (!dropped) return dropped.error();
@@ -103,7 +86,7 @@ Result<PoseFitInfo> train_pose_model(const std::string& genki_dir, const std::st
   std::map<std::string, int> first_with_bytes;
   std::vector<Sample> samples;
   int missing = 0, detected = 0, mapped = 0;
-  const int n = static_cast<int>(labels->size());
+  const int n = static_cast<int>(labels.size());
   ProgressDisplay progress("train pose: fitting landmarks", static_cast<size_t>(std::max(n, 1)));
   for (int i = 1; i <= n; ++i) {
     char name[32];
@@ -135,7 +118,7 @@ Result<PoseFitInfo> train_pose_model(const std::string& genki_dir, const std::st
     const PoseRatios ratios = measure_pose_ratios(faces.front().landmarks);
     if (!ratios.valid) continue;
     samples.push_back(
-        {ratios, (*labels)[static_cast<size_t>(i - 1)], group % options.held_out_every == 0});
+        {ratios, labels[static_cast<size_t>(i - 1)], group % options.held_out_every == 0});
   }
   progress.finish(std::to_string(samples.size()) + " usable pictures");
   if (missing > 0)
