@@ -11,7 +11,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <numeric>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -209,15 +208,26 @@ std::vector<Annotated> read_annotated(const fs::path& dir, int every) {
 }
 
 // Measures 1 and 2.
-void still_measures(const std::string& root, int every) {
+void still_measures(const std::string& root, int every, const std::string& per_face_path) {
   auto naive = make_naive();
   auto ours = make(default_settings());
   if (!naive || !ours) return;
+  std::ofstream per_face;
+  if (!per_face_path.empty()) {
+    per_face.open(per_face_path);
+    if (!per_face) {
+      fail(per_face_path + ": cannot write the per-face CSV");
+      return;
+    }
+    per_face << "set,face,nme_ours,nme_baseline\n";
+  }
+  const auto cell = [](const Landmarks* m, const Landmarks& truth) {
+    return m ? std::to_string(nme(*m, truth)) : std::string();
+  };
   for (const char* set : {"afw", "menpo"}) {
     const auto images = read_annotated(fs::path(root) / "landmarks" / set, every);
     int found_base = 0, found_ours = 0;
     std::vector<double> nme_base, nme_ours, nme_ours_on_base;
-    std::map<std::string, int> by_stage;
     for (const Annotated& a : images) {
       // Plain dlib: HOG upsampled once (as the baseline), predictor.
       std::vector<Landmarks> base;
@@ -230,6 +240,9 @@ void still_measures(const std::string& root, int every) {
       if (mb) ++found_base, nme_base.push_back(nme(*mb, a.truth));
       if (mo) ++found_ours, nme_ours.push_back(nme(*mo, a.truth));
       if (mb && mo) nme_ours_on_base.push_back(nme(*mo, a.truth));
+      if (per_face)
+        per_face << set << ',' << a.name << ',' << cell(mo, a.truth) << ',' << cell(mb, a.truth)
+                 << '\n';
     }
     const double n = static_cast<double>(images.size());
     std::printf(
@@ -560,7 +573,7 @@ int run_eval(const EvalArgs& args) {
   std::set<int> want(args.measures.begin(), args.measures.end());
   auto on = [&](int m) { return want.empty() || want.count(m) != 0; };
   std::printf("toonface eval on %s (each figure with its baseline from this run)\n", root.c_str());
-  if (on(1) || on(2)) still_measures(root, std::max(1, args.afw_every));
+  if (on(1) || on(2)) still_measures(root, std::max(1, args.afw_every), args.per_face_path);
   if (on(3)) stability_measure(root);
   if (on(4)) lag_measure(root);
   if (on(5)) pose_measure(root);

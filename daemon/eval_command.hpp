@@ -12,6 +12,7 @@ struct EvalArgs {
   std::vector<int> measures;  // empty: all of 1..8
   int afw_every = 1;          // use every n-th AFW face (quick runs)
   std::string config_path;    // the [tracker] settings to measure; empty: the defaults
+  std::string per_face_path;  // measures 1-2 face by face as CSV; empty: none
 };
 int run_eval(const EvalArgs& args);
 

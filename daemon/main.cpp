@@ -148,6 +148,8 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--config", eval.config_path, "Measure the [tracker] settings of this file");
   eval_cmd->add_option("--afw-every", eval.afw_every, "Use every n-th AFW face")
       ->check(CLI::Range(1, 337));
+  eval_cmd->add_option("--per-face", eval.per_face_path,
+                       "Write measures 1-2 face by face to this CSV file");
 
   try {
     app.parse(argc, argv);

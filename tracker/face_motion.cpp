@@ -23,11 +23,18 @@ constexpr double kRansacThresholdPx = 2.0;
 
 }  // namespace
 
-std::optional<cv::Matx23d> face_motion(const cv::Mat& previous, const cv::Mat& current,
+FlowPyramid flow_pyramid(const cv::Mat& small) {
+  TOONFACE_CHECK(small.type() == CV_8UC1, "flow_pyramid needs an 8-bit grey frame");
+  FlowPyramid p;
+  p.size = small.size();
+  cv::buildOpticalFlowPyramid(small, p.levels, kWindow, kPyramidLevels, true);
+  return p;
+}
+
+std::optional<cv::Matx23d> face_motion(const FlowPyramid& previous, const FlowPyramid& current,
                                        double scale, const Landmarks& landmarks) {
-  TOONFACE_CHECK(
-      previous.type() == CV_8UC1 && current.type() == CV_8UC1 && previous.size() == current.size(),
-      "face_motion needs two 8-bit grey frames of one size");
+  TOONFACE_CHECK(!previous.levels.empty() && previous.size == current.size,
+                 "face_motion needs the pyramids of two frames of one size");
   TOONFACE_CHECK(scale > 0 && scale <= 1, "face_motion: scale must be in (0, 1]");
   const auto s = static_cast<float>(scale);
   std::vector<cv::Point2f> from_small, to_small;
@@ -35,8 +42,8 @@ std::optional<cv::Matx23d> face_motion(const cv::Mat& previous, const cv::Mat& c
     from_small.push_back(landmarks.points_px[static_cast<size_t>(i)] * s);
   std::vector<unsigned char> status;
   std::vector<float> error;
-  cv::calcOpticalFlowPyrLK(previous, current, from_small, to_small, status, error, kWindow,
-                           kPyramidLevels);
+  cv::calcOpticalFlowPyrLK(previous.levels, current.levels, from_small, to_small, status, error,
+                           kWindow, kPyramidLevels);
   std::vector<cv::Point2f> from, to;
   for (size_t i = 0; i < from_small.size(); ++i) {
     if (!status[i]) continue;

@@ -188,9 +188,12 @@ class DlibFaceTracker final : public FaceTracker {
     } else {
       small = gray.clone();
     }
+    const auto flow_start = Clock::now();
+    FlowPyramid pyramid = flow_pyramid(small);
+    timing_.flow_ms += ms_since(flow_start);
     std::optional<Checked> fit;
     if (previous_) {
-      const cv::Rect box = box_for_next_fit(small, small_scale);
+      const cv::Rect box = box_for_next_fit(pyramid, small_scale);
       Checked c = check(gray, timed_fit(gray, box));
       if (c.confidence >= settings_.min_confidence) {
         fit = std::move(c);
@@ -199,7 +202,7 @@ class DlibFaceTracker final : public FaceTracker {
         lose();
       }
     }
-    previous_small_ = small;
+    previous_pyramid_ = std::move(pyramid);
     if (!fit) fit = acquire(gray, small, small_scale, frame_sequence);
     if (!fit) return state;
 
@@ -327,12 +330,12 @@ class DlibFaceTracker final : public FaceTracker {
   // The box from the landmark bounds, framed as the detector framed them at
   // acquisition, is the fallback when the flow fails, and the anchor that
   // keeps the moved box from drifting off the face over a long track.
-  cv::Rect box_for_next_fit(const cv::Mat& small, double small_scale) {
+  cv::Rect box_for_next_fit(const FlowPyramid& pyramid, double small_scale) {
     const cv::Rect shape_box = from_shape_.apply(landmark_bounds(*previous_));
-    if (previous_small_.size() != small.size()) return shape_box;
+    if (previous_pyramid_.size != pyramid.size) return shape_box;
     const auto start = Clock::now();
     const std::optional<cv::Matx23d> m =
-        face_motion(previous_small_, small, small_scale, *previous_);
+        face_motion(previous_pyramid_, pyramid, small_scale, *previous_);
     timing_.flow_ms += ms_since(start);
     if (!m) return shape_box;
     const cv::Rect moved = move_box(box_, *m);
@@ -361,7 +364,7 @@ class DlibFaceTracker final : public FaceTracker {
 
   void submit(const cv::Mat& small, double small_scale, std::uint64_t frame_sequence) {
     if (worker_.pending()) return;
-    // The worker keeps its own copy: `small` is the flow's previous frame.
+    // The worker keeps its own copy: the flow pyramid may share `small`'s pixels.
     worker_.submit(small.clone(), small_scale, frame_sequence);
   }
 
@@ -470,7 +473,7 @@ class DlibFaceTracker final : public FaceTracker {
 
   std::optional<Landmarks> previous_;  // the last raw fit while tracking
   cv::Rect box_;
-  cv::Mat previous_small_;  // the previous frame at small_frame_scale
+  FlowPyramid previous_pyramid_;  // the previous frame's, at small_frame_scale
   BoxFromShape from_shape_;
   std::optional<std::int64_t> last_time_us_;
   std::vector<OneEuroFilter> filters_;
