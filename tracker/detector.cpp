@@ -2,16 +2,73 @@
 
 #include <dlib/image_processing/frontal_face_detector.h>
 #include <dlib/opencv.h>
+#include <dlib/revision.h>
 
 #include <algorithm>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <fstream>
 #include <opencv2/imgproc.hpp>
+#include <optional>
+#include <string>
 
 #include "common/check.hpp"
+#include "tracker/model_cache.hpp"
 
 namespace toonface::tracker {
 
-struct FaceDetector::Impl {
+namespace {
+
+// dlib decodes its compressed detector on every get_frontal_face_detector()
+// call: 0.25-0.3 s here, and the tracker holds two detectors, the evaluation
+// more. So it is decoded once per process, and its plain serialization is
+// cached across starts (reading that takes 3 ms). The cache is of one dlib
+// version: the detector ships inside the library.
+#define TOONFACE_STR2(x) #x
+#define TOONFACE_STR(x) TOONFACE_STR2(x)
+constexpr char kCacheHeader[] = "toonface frontal face detector cache 1, dlib " TOONFACE_STR(
+    DLIB_MAJOR_VERSION) "." TOONFACE_STR(DLIB_MINOR_VERSION) "." TOONFACE_STR(DLIB_PATCH_VERSION);
+#undef TOONFACE_STR
+#undef TOONFACE_STR2
+
+dlib::frontal_face_detector decode_or_read_cache() {
+  const std::optional<std::filesystem::path> dir = model_cache_dir();
+  const std::optional<std::filesystem::path> file =
+      dir ? std::optional(*dir / "dlib_frontal_face_detector.dat") : std::nullopt;
+  if (file) {
+    std::ifstream in(*file, std::ios::binary);
+    std::string header(sizeof kCacheHeader, '\0');
+    if (in.read(header.data(), static_cast<std::streamsize>(header.size())) &&
+        std::memcmp(header.data(), kCacheHeader, sizeof kCacheHeader) == 0) {
+      try {
+        dlib::frontal_face_detector detector;
+        dlib::deserialize(detector, in);
+        if (detector.num_detectors() > 0) return detector;
+      } catch (const std::exception&) {
+        // A damaged cache: decode again and rewrite it.
+      }
+    }
+  }
   dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
+  if (file)
+    write_cache_file(*file, [&](std::ostream& out) {
+      out.write(kCacheHeader, sizeof kCacheHeader);
+      dlib::serialize(detector, out);
+      return static_cast<bool>(out);
+    });
+  return detector;
+}
+
+const dlib::frontal_face_detector& decoded_detector() {
+  static const dlib::frontal_face_detector detector = decode_or_read_cache();
+  return detector;
+}
+
+}  // namespace
+
+struct FaceDetector::Impl {
+  dlib::frontal_face_detector detector = decoded_detector();
 };
 
 FaceDetector::FaceDetector() : impl_(std::make_unique<Impl>()) {}

@@ -6,15 +6,86 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <optional>
+#include <type_traits>
 
 #include "common/check.hpp"
+#include "tracker/model_cache.hpp"
 
 namespace toonface::tracker {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The packed model, cached (see the header): "TFLMPACK", the format version,
+// then the source file's identity, then the arrays in native byte order (a
+// cache belongs to one machine).
+constexpr char kPackMagic[8] = {'T', 'F', 'L', 'M', 'P', 'A', 'C', 'K'};
+constexpr std::uint32_t kPackVersion = 1;
+
+// The dlib file a cache was made from: a cache of another file, or of an
+// older copy of this one, is not used.
+struct SourceStamp {
+  std::string path;  // canonical
+  std::uint64_t size = 0;
+  std::int64_t mtime_ns = 0;
+  bool operator==(const SourceStamp&) const = default;
+};
+
+std::optional<SourceStamp> stamp_of(const std::string& model_path) {
+  std::error_code ec;
+  SourceStamp st;
+  st.path = fs::canonical(model_path, ec).string();
+  if (ec) return std::nullopt;
+  st.size = fs::file_size(st.path, ec);
+  if (ec) return std::nullopt;
+  const auto t = fs::last_write_time(st.path, ec);
+  if (ec) return std::nullopt;
+  st.mtime_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+  return st;
+}
+
+fs::path cache_file(const fs::path& dir, const SourceStamp& st) {
+  return dir / (fs::path(st.path).filename().string() + "." +
+                std::to_string(std::hash<std::string>{}(st.path) % 1000000007u) + ".tfpack");
+}
+
+template <typename T>
+void put(std::ostream& out, const T& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  out.write(reinterpret_cast<const char*>(&v), sizeof v);
+}
+template <typename T>
+void put_vector(std::ostream& out, const std::vector<T>& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  put(out, static_cast<std::uint64_t>(v.size()));
+  out.write(reinterpret_cast<const char*>(v.data()),
+            static_cast<std::streamsize>(v.size() * sizeof(T)));
+}
+template <typename T>
+bool get(std::istream& in, T& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  return static_cast<bool>(in.read(reinterpret_cast<char*>(&v), sizeof v));
+}
+// `limit` guards against a corrupt length asking for gigabytes.
+template <typename T>
+bool get_vector(std::istream& in, std::vector<T>& v, std::uint64_t limit) {
+  std::uint64_t n = 0;
+  if (!get(in, n) || n > limit) return false;
+  v.resize(n);
+  return static_cast<bool>(
+      in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T))));
+}
+
+}  // namespace
 
 // dlib::shape_predictor's members, read from its file in its own order
 // (dlib keeps them private), so the trees can be repacked (below) and the
@@ -52,6 +123,83 @@ struct LandmarkFitter::Impl {
     std::vector<float> leaf_scale;
   };
   std::vector<Cascade> packed;
+  bool from_cache = false;
+
+  // False on any I/O failure.
+  bool save_pack(std::ostream& out, const SourceStamp& st) const {
+    out.write(kPackMagic, sizeof kPackMagic);
+    put(out, kPackVersion);
+    put_vector(out, std::vector<char>(st.path.begin(), st.path.end()));
+    put(out, st.size);
+    put(out, st.mtime_ns);
+    put_vector(out, std::vector<float>(initial_shape.begin(), initial_shape.end()));
+    put(out, static_cast<std::uint64_t>(packed.size()));
+    for (size_t k = 0; k < packed.size(); ++k) {
+      const Cascade& c = packed[k];
+      put(out, c.trees);
+      put(out, c.splits_per_tree);
+      put_vector(out, std::vector<std::uint64_t>(anchor_idx[k].begin(), anchor_idx[k].end()));
+      std::vector<float> d;
+      for (const auto& v : deltas[k]) d.insert(d.end(), {v.x(), v.y()});
+      put_vector(out, d);
+      put_vector(out, c.splits);
+      put_vector(out, c.leaf_scale);
+      put_vector(out, c.leaves);
+    }
+    return static_cast<bool>(out);
+  }
+
+  // True when `file` is a complete, consistent pack of exactly `st`.
+  bool load_pack(const fs::path& file, const SourceStamp& st) {
+    std::ifstream in(file, std::ios::binary);
+    char magic[sizeof kPackMagic] = {};
+    std::uint32_t version = 0;
+    if (!in.read(magic, sizeof magic) || std::memcmp(magic, kPackMagic, sizeof magic) != 0 ||
+        !get(in, version) || version != kPackVersion)
+      return false;
+    std::vector<char> path;
+    SourceStamp found;
+    if (!get_vector(in, path, 1 << 16) || !get(in, found.size) || !get(in, found.mtime_ns))
+      return false;
+    found.path.assign(path.begin(), path.end());
+    if (!(found == st)) return false;
+    std::vector<float> shape;
+    std::uint64_t cascades = 0;
+    if (!get_vector(in, shape, kDims) || shape.size() != kDims || !get(in, cascades) ||
+        cascades == 0 || cascades > 100)
+      return false;
+    initial_shape.set_size(kDims);
+    std::copy(shape.begin(), shape.end(), initial_shape.begin());
+    constexpr std::uint64_t kLimit = 1u << 26;
+    for (std::uint64_t k = 0; k < cascades; ++k) {
+      Cascade c;
+      std::vector<std::uint64_t> anchors;
+      std::vector<float> d;
+      if (!get(in, c.trees) || !get(in, c.splits_per_tree) || c.trees <= 0 || c.trees > kMaxTrees ||
+          c.splits_per_tree <= 0 || c.splits_per_tree > 1023 || !get_vector(in, anchors, kLimit) ||
+          !get_vector(in, d, kLimit) || d.size() != 2 * anchors.size() ||
+          !get_vector(in, c.splits, kLimit) || !get_vector(in, c.leaf_scale, kLimit) ||
+          !get_vector(in, c.leaves, kLimit))
+        return false;
+      const auto trees = static_cast<size_t>(c.trees);
+      const auto leaves_per_tree = static_cast<size_t>(c.splits_per_tree) + 1;
+      if (c.splits.size() != trees * (leaves_per_tree - 1) ||
+          c.leaf_scale.size() != trees * leaves_per_tree ||
+          c.leaves.size() != trees * leaves_per_tree * kDims)
+        return false;
+      for (const Split& sp : c.splits)
+        if (sp.idx1 >= anchors.size() || sp.idx2 >= anchors.size()) return false;
+      for (const std::uint64_t a : anchors)
+        if (a >= kLandmarkCount) return false;
+      anchor_idx.emplace_back(anchors.begin(), anchors.end());
+      std::vector<dlib::vector<float, 2>> dv;
+      for (size_t i = 0; i < anchors.size(); ++i) dv.emplace_back(d[2 * i], d[2 * i + 1]);
+      deltas.push_back(std::move(dv));
+      packed.push_back(std::move(c));
+    }
+    char extra = 0;
+    return !in.read(&extra, 1);  // nothing after the last cascade
+  }
 
   // Requires every tree of a cascade to be complete and of one depth (as
   // dlib's trainer makes them); false otherwise. Frees dlib's copy.
@@ -142,6 +290,17 @@ Result<LandmarkFitter> LandmarkFitter::load(const std::string& model_path) {
   if (!std::filesystem::is_regular_file(model_path, ec)) {
     return Error{model_path + ": shape predictor model file not found"};
   }
+  const std::optional<SourceStamp> stamp = stamp_of(model_path);
+  const std::optional<fs::path> dir = model_cache_dir();
+  const std::optional<fs::path> cached =
+      stamp && dir ? std::optional(cache_file(*dir, *stamp)) : std::nullopt;
+  if (cached) {
+    auto impl = std::make_unique<Impl>();
+    if (impl->load_pack(*cached, *stamp)) {
+      impl->from_cache = true;
+      return LandmarkFitter(std::move(impl));
+    }
+  }
   auto impl = std::make_unique<Impl>();
   try {
     std::ifstream in(model_path, std::ios::binary);
@@ -171,12 +330,19 @@ Result<LandmarkFitter> LandmarkFitter::load(const std::string& model_path) {
     return Error{model_path + ": shape predictor's cascades are inconsistent"};
   }
   if (!impl->pack()) return Error{model_path + ": shape predictor has incomplete trees"};
+  // A cache that cannot be written only costs the next start its time.
+  if (cached)
+    write_cache_file(*cached, [&](std::ostream& out) { return impl->save_pack(out, *stamp); });
   return LandmarkFitter(std::move(impl));
 }
 
 Landmarks LandmarkFitter::fit(const cv::Mat& gray, const cv::Rect& box) const {
   TOONFACE_CHECK(gray.type() == CV_8UC1, "LandmarkFitter::fit needs an 8-bit grey image");
   return impl_->run(gray, box, impl_->initial_shape, 0);
+}
+
+bool LandmarkFitter::loaded_from_cache() const {
+  return impl_->from_cache;
 }
 
 }  // namespace toonface::tracker

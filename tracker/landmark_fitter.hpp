@@ -15,6 +15,14 @@ class LandmarkFitter {
  public:
   // Errors name the file: missing, not a dlib shape predictor, or not a
   // 68-point model.
+  // Parsing dlib's 100 MB file takes 0.8 s here and ~30 s in the emulated
+  // test guest, so the packed trees are cached: in $CACHE_DIRECTORY (set by
+  // systemd's CacheDirectory=), else $XDG_CACHE_HOME/toonface, else
+  // ~/.cache/toonface. A cache is used only if it is complete, of this
+  // format version, and made from this file at its current size and time;
+  // otherwise the model is parsed and the cache rewritten. A cache that cannot
+  // be written is not an error. Safe to call from several processes at once
+  // (the cache is renamed into place).
   static Result<LandmarkFitter> load(const std::string& model_path);
 
   ~LandmarkFitter();
@@ -25,6 +33,9 @@ class LandmarkFitter {
   // detector draws it (the predictor was trained on those); it may extend
   // past the image. Thread-safe for concurrent calls (const, no scratch).
   Landmarks fit(const cv::Mat& gray, const cv::Rect& box) const;
+
+  // Whether load() read the cache rather than dlib's file.
+  bool loaded_from_cache() const;
 
  private:
   struct Impl;
