@@ -4,10 +4,12 @@
 
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
 #include "daemon/latest_slot.hpp"
+#include "daemon/pipeline_output.hpp"
 
 namespace toonface::daemon {
 namespace {
@@ -183,7 +185,20 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
   const double period_s = 1.0 / options.output_fps;
   const auto period =
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period_s));
-  std::vector<bool> sink_failing(parts.sinks.size(), false);
+  // Live, a sink that carries no timestamps its reader trusts (a
+  // v4l2loopback camera) is written at the output rate by the output
+  // thread; the others (files, RTP) stay on the render loop, where a late
+  // frame shows as a pts gap that players fill with the previous frame.
+  std::vector<std::unique_ptr<io::FrameSink>> direct_sinks, paced_sinks;
+  for (auto& sink : parts.sinks) {
+    if (options.pacing == Pacing::kRealtime && sink->wants_fixed_rate())
+      paced_sinks.push_back(std::move(sink));
+    else
+      direct_sinks.push_back(std::move(sink));
+  }
+  parts.sinks.clear();
+  SinkSet sinks(direct_sinks);
+  SinkSet paced(paced_sinks);
 
   tracker::FaceState current;  // not tracked until the first state arrives
   std::optional<tracker::FaceState> pending;
@@ -199,6 +214,26 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
   // behind skips the ticks it missed rather than bursting, so output
   // timestamps keep following the clock (the gap shows as a dropped frame).
   const auto loop_start = Clock::now();
+  // The fixed-rate sinks belong to the output thread, which writes at the
+  // output rate and repeats the newest frame when the renderer is late
+  // (daemon/pipeline_output.hpp). As fast as possible there are none: the
+  // render loop writes every frame itself, so the output follows the
+  // source frame for frame.
+  const bool paced_output = !paced_sinks.empty();
+  OutputWriter output(options.output_fps, loop_start);
+  OutputReport output_report;
+  std::atomic<bool> output_failed{false};
+  std::jthread output_thread;
+  if (paced_output) {
+    output_thread = std::jthread([&] {
+      try {
+        output_report = output.run(paced);
+      } catch (const std::exception& e) {
+        spdlog::critical("output thread stopped: {}", e.what());
+        output_failed = true;
+      }
+    });
+  }
   std::uint64_t ticks_advanced = 1;  // since the previous tick, for the mapper
   for (std::uint64_t tick = 0;; tick += ticks_advanced) {
     const auto tick_time_us = static_cast<std::int64_t>(
@@ -234,18 +269,13 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
       image = parts.renderer->render(params);
     }
     if (options.frame_tap) options.frame_tap(image);
-    {
+    if (paced_output) {
+      output.publish(image);
+      if (output_failed.load()) break;
+    }
+    if (!direct_sinks.empty()) {
       ScopedTimer timer(&report.encode);
-      for (std::size_t i = 0; i < parts.sinks.size(); ++i) {
-        const Status written = parts.sinks[i]->write(image, tick_time_us);
-        if (!written.ok()) {
-          ++report.sink_errors;
-          if (!sink_failing[i]) spdlog::error("output: {}", written.error().message);
-        } else if (sink_failing[i]) {
-          spdlog::info("output {} recovered", parts.sinks[i]->describe());
-        }
-        sink_failing[i] = !written.ok();
-      }
+      report.sink_errors += sinks.write(image, tick_time_us, /*repeat=*/false);
     }
     ++report.frames_rendered;
     if (observer) observer(tick, params, current);
@@ -261,14 +291,34 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
   }
 
   control.stop = true;
+  output.close();
+  if (output_thread.joinable()) output_thread.join();
   frames.close();
   states.close();
   capture_thread.join();
   track_thread.join();
-  for (auto& sink : parts.sinks) {
-    if (const Status closed = sink->close(); !closed.ok()) {
-      spdlog::error("output: {}", closed.error().message);
-      ++report.sink_errors;
+  report.frames_written = report.frames_rendered;
+  if (paced_output) {
+    report.frames_written = output_report.written;
+    report.frames_repeated = output_report.repeated;
+    report.output_missed_ticks = output_report.missed;
+    report.output_rate_fps = output_report.rate_fps();
+    report.output_slowest_second = output_report.slowest_second;
+    report.output_full_seconds = output_report.full_seconds;
+    report.sink_errors += output_report.sink_errors;
+    spdlog::info(
+        "output: written {} at {:.2f} fps over {:.2f} s (slowest whole second {} of {}, "
+        "second {}), repeated {} (renderer late), missed ticks {}",
+        output_report.written, output_report.rate_fps(), output_report.active_s,
+        output_report.slowest_second, output_report.full_seconds,
+        output_report.slowest_second_index + 1, output_report.repeated, output_report.missed);
+  }
+  for (auto* group : {&direct_sinks, &paced_sinks}) {
+    for (auto& sink : *group) {
+      if (const Status closed = sink->close(); !closed.ok()) {
+        spdlog::error("output: {}", closed.error().message);
+        ++report.sink_errors;
+      }
     }
   }
 

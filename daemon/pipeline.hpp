@@ -1,12 +1,20 @@
-// The pipeline's threads: capture -> track -> render loop -> sinks.
+// The pipeline's threads: capture -> track -> render loop -> (output) -> sinks.
 //
 //   capture thread   FrameSource::read  --Frame-->      [frame slot]
 //   track thread     FaceTracker::track --FaceState-->  [state slot]
-//   render loop      Mapper -> Renderer -> every FrameSink (the caller's thread)
+//   render loop      Mapper -> Renderer (the caller's thread) -> file/RTP sinks
+//                      realtime: --RGBA copy--> [rendered slot]
+//   output thread    (realtime) the fixed-rate sinks (v4l2loopback) at the
+//                    output rate, repeating the newest frame
 //
 // Live (Pacing::kRealtime): the slots overwrite and count drops, the render
-// loop ticks from a monotonic clock at the output rate, so a slow stage
-// never stalls capture and the output rate stays constant.
+// loop ticks from a monotonic clock at the output rate and skips the ticks
+// it is late for, so a slow stage never stalls capture (file and RTP sinks
+// see the skipped ticks as pts gaps); an output thread writes to the
+// fixed-rate sinks (a virtual camera) at the output rate, repeating the
+// newest rendered frame when the renderer is late
+// (daemon/pipeline_output.hpp), so what a camera reader gets stays at the
+// configured rate.
 // Replay as fast as possible (Pacing::kAsFastAsPossible): the slots are
 // lossless and output tick k shows the newest face state whose capture time
 // is <= k / fps, so the result is the same as a real-time run, frame for frame.
@@ -72,7 +80,19 @@ struct PipelineReport {
   std::uint64_t frames_analysed = 0;
   std::uint64_t frames_tracked = 0;
   std::uint64_t frames_rendered = 0;
-  std::uint64_t late_ticks = 0;  // realtime: output slots skipped because the loop fell behind
+  std::uint64_t late_ticks = 0;  // realtime: render ticks skipped because the loop fell behind
+  // Frames handed to the sinks: one per rendered frame, or, live with a
+  // fixed-rate sink (FrameSink::wants_fixed_rate, a v4l2loopback camera),
+  // one per output tick at the output rate (daemon/pipeline_output.hpp), of
+  // which frames_repeated showed the previous frame again because the
+  // renderer was late, and output_missed_ticks were skipped because the
+  // output thread itself was.
+  std::uint64_t frames_written = 0;
+  std::uint64_t frames_repeated = 0;
+  std::uint64_t output_missed_ticks = 0;
+  double output_rate_fps = 0;               // writes per second, first write to last
+  std::uint64_t output_slowest_second = 0;  // fewest writes in a whole second
+  std::uint64_t output_full_seconds = 0;
   std::uint64_t sink_errors = 0;
   std::uint64_t source_losses = 0;
   double wall_s = 0;

@@ -28,7 +28,11 @@ cmake --build build -j"$jobs"
 (cd build && ctest --output-on-failure -j"$jobs" --timeout 600 -LE qemu)
 
 # Real V4L2 devices (vivid, v4l2loopback) in Debian's kernel under qemu
-# (tests/v4l2/): opt-in until the suite is stable.
+# (tests/v4l2/): CI's subset (tests/v4l2/CMakeLists.txt) takes 186-225 s on
+# a 2-core machine without KVM, inside the 5 minutes, but stays opt-in
+# until it is stable: its whole-path check (the avatar's yaw follows the
+# face) passed in 4 of 7 guest runs (2 of 5 CI runs); what varies is the
+# live tracker's yaw for a held pose under emulation.
 if [ "${TOONFACE_V4L2_TESTS:-0}" = 1 ]; then
   echo "== V4L2 under qemu"
   (cd build && ctest --output-on-failure -L qemu)

@@ -36,7 +36,8 @@ struct SinkOptions {
   V4l2OutputFormat v4l2_format = V4l2OutputFormat::kYuyv;
 };
 
-// One output. Created, written and closed on one thread (the render loop).
+// One output. Used by one thread at a time (the render loop, or the live
+// pipeline's output thread), which hands it on with the thread's start/join.
 class FrameSink {
  public:
   virtual ~FrameSink() = default;
@@ -46,10 +47,30 @@ class FrameSink {
   // for long: a v4l2 write with no reader, or a slow network, is not an error.
   virtual Status write(const ImageView& frame, std::int64_t pts_us) = 0;
 
+  // The frame the next write() will get, handed over ahead of that write's
+  // time (the live output thread, between two ticks): a sink may do its slow
+  // part, a colour conversion, now, and write() then only sends it. Errors
+  // show in that write().
+  virtual void prepare(const ImageView& /*frame*/) {}
+
+  // The same picture as the previous write() again, at a later pts (a live
+  // output at a fixed rate whose renderer is late). A sink may reuse what
+  // it made of that frame; by default it is written anew.
+  virtual Status repeat(const ImageView& frame, std::int64_t pts_us) {
+    return write(frame, pts_us);
+  }
+
   // Flushes and finalizes (the file plays afterwards). Idempotent.
   virtual Status close() = 0;
 
   virtual const std::string& describe() const = 0;
+
+  // Whether a live pipeline must write this sink at exactly its frame rate,
+  // repeating the newest frame when the renderer is late: a sink whose
+  // readers see no timestamps they trust (a v4l2loopback camera: video-call
+  // programs expect a steady camera). Encoder sinks carry pts, so a late
+  // frame shows as a gap a player fills.
+  virtual bool wants_fixed_rate() const { return false; }
 
   // Frames write() accepted without passing on: a v4l2 write that would
   // block (no reader), or a frame whose pts rounds to the previous output

@@ -100,10 +100,47 @@ class V4l2LoopbackSink final : public FrameSink {
   }
 
   Status write(const ImageView& image, std::int64_t /*pts_us*/) override {
+    if (fd_ < 0) return fail("write after close");
+    if (!prepared_) convert(image);
+    prepared_ = false;
+    return write_buffer();
+  }
+
+  // Converts now; the next write() (with this frame) only sends it.
+  void prepare(const ImageView& image) override {
+    if (fd_ < 0) return;
+    convert(image);
+    prepared_ = true;
+  }
+
+  // The converted frame of the previous write() again: a repeat costs one
+  // write(2), not a conversion (which is most of a write under emulation).
+  Status repeat(const ImageView& image, std::int64_t pts_us) override {
+    if (!have_frame_) return write(image, pts_us);
+    if (fd_ < 0) return fail("write after close");
+    return write_buffer();
+  }
+
+  Status close() override {
+    if (fd_ >= 0) {
+      ::close(fd_);
+      fd_ = -1;
+    }
+    return Status::success();
+  }
+
+  const std::string& describe() const override { return describe_; }
+  bool wants_fixed_rate() const override { return true; }
+  std::uint64_t dropped_frames() const override { return dropped_frames_; }
+
+ private:
+  Error fail(const std::string& problem) const { return Error{device_ + ": " + problem}; }
+
+  // RGBA -> the device format, into buffer_.
+  void convert(const ImageView& image) {
     TOONFACE_CHECK(image.format == PixelFormat::kRgba32, "v4l2loopback sink takes RGBA frames");
     TOONFACE_CHECK(image.width_px == options_.width_px && image.height_px == options_.height_px,
                    "frame size differs from the sink's configured size");
-    if (fd_ < 0) return fail("write after close");
     const int w = options_.width_px;
     const int h = options_.height_px;
     std::uint8_t* dst[4] = {};
@@ -122,7 +159,10 @@ class V4l2LoopbackSink final : public FrameSink {
     const std::uint8_t* src[4] = {image.data, nullptr, nullptr, nullptr};
     const int src_stride[4] = {image.stride_bytes, 0, 0, 0};
     sws_scale(sws_.get(), src, src_stride, 0, h, dst, dst_stride);
+    have_frame_ = true;
+  }
 
+  Status write_buffer() {
     ssize_t written;
     do {
       written = ::write(fd_, buffer_.data(), buffer_.size());
@@ -139,20 +179,6 @@ class V4l2LoopbackSink final : public FrameSink {
     return Status::success();
   }
 
-  Status close() override {
-    if (fd_ >= 0) {
-      ::close(fd_);
-      fd_ = -1;
-    }
-    return Status::success();
-  }
-
-  const std::string& describe() const override { return describe_; }
-  std::uint64_t dropped_frames() const override { return dropped_frames_; }
-
- private:
-  Error fail(const std::string& problem) const { return Error{device_ + ": " + problem}; }
-
   std::string device_;
   SinkOptions options_;
   std::string describe_;
@@ -160,6 +186,8 @@ class V4l2LoopbackSink final : public FrameSink {
   std::size_t frame_bytes_ = 0;
   std::vector<std::uint8_t> buffer_;
   SwsPtr sws_;
+  bool have_frame_ = false;  // buffer_ holds a converted frame
+  bool prepared_ = false;    // ... by prepare(), for the next write()
   std::uint64_t dropped_frames_ = 0;
 };
 

@@ -47,17 +47,7 @@ class V4l2Source final : public FrameSource {
   V4l2Source(std::string device, V4l2SourceOptions options)
       : device_(std::move(device)), options_(options) {}
 
-  ~V4l2Source() override {
-    if (fd_ < 0) return;
-    if (streaming_) {
-      v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-      xioctl(fd_, VIDIOC_STREAMOFF, &type);
-    }
-    for (const MappedBuffer& buffer : buffers_) {
-      if (buffer.start != MAP_FAILED) ::munmap(buffer.start, buffer.length);
-    }
-    ::close(fd_);
-  }
+  ~V4l2Source() override { release(); }
 
   Status open() {
     struct stat st {};
@@ -98,6 +88,7 @@ class V4l2Source final : public FrameSource {
   std::uint64_t dropped_no_buffer() const override { return dropped_no_buffer_; }
 
   Result<std::optional<Frame>> read(FramePool& pool) override {
+    if (fd_ < 0) return fail("device gone (closed after an earlier error)");
     while (true) {
       if (Status s = wait_readable(); !s.ok()) return s.error();
       v4l2_buffer buffer{};
@@ -119,9 +110,32 @@ class V4l2Source final : public FrameSource {
  private:
   Error fail(const std::string& problem) const { return Error{device_ + ": " + problem}; }
 
-  Error device_error(const char* what, int err) const {
-    if (err == ENODEV || err == EIO) return fail("device gone (" + errno_string(err) + ")");
+  // A device that is gone is let go at once (buffers unmapped, fd closed),
+  // whoever still owns this source: an open fd or a mapping would keep the
+  // driver in use, so its module could not be removed and a driver that
+  // reconnects when its last user leaves (vivid) would never come back.
+  Error device_error(const char* what, int err) {
+    if (err == ENODEV || err == EIO) {
+      release();
+      return fail("device gone (" + errno_string(err) + ")");
+    }
     return fail(std::string(what) + ": " + errno_string(err));
+  }
+
+  void release() {
+    if (fd_ < 0) return;
+    if (streaming_) {
+      v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+      xioctl(fd_, VIDIOC_STREAMOFF, &type);
+      streaming_ = false;
+    }
+    for (MappedBuffer& buffer : buffers_) {
+      if (buffer.start != MAP_FAILED) ::munmap(buffer.start, buffer.length);
+      buffer.start = MAP_FAILED;
+    }
+    buffers_.clear();
+    ::close(fd_);
+    fd_ = -1;
   }
 
   bool offers(std::uint32_t fourcc) const {

@@ -4,10 +4,26 @@
 // exits non-zero when the frames are too few or are not the avatar.
 //
 //   v4l2_frame_check --frames F.rgb --size WxH --reference R.png
-//                    --min-frames 60 --max-mean-diff 6
+//                    --min-frames 60 --max-mean-diff 6 [--pixfmt rgb24]
+// --pixfmt yuyv422 or yuv420p reads a device's raw frames (v4l2-ctl
+// --stream-to) and converts them here (BT.601, limited range, as ffmpeg).
+//
+// Yaw mode (the whole-path test): does the avatar's yaw follow the face's?
+//   v4l2_frame_check --size WxH --yaw-ref -20=R.png --yaw-ref 0=R0.png ...
+//                    --segment -14=F1.rgb --segment 1=F2.rgb ... --min-frames 10
+// Each --segment is what a reader got while the camera showed a face of the
+// given (known) yaw; each frame's avatar yaw is that of the nearest
+// --yaw-ref render (the avatar drawn by `toonface render -p yaw=Y`). The
+// check is the replay test's (Pearson correlation of our yaw with the
+// known yaw, >= 0.8; tests/integration/replay_test.cpp), over every frame
+// received, plus what few frames under emulation can still show: the
+// segments' median avatar yaws are in the faces' order, and span at least
+// --min-span degrees (a frozen or neutral avatar fails both).
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <opencv2/core.hpp>
@@ -26,6 +42,121 @@ double mean_abs_diff(const cv::Mat& a, const cv::Mat& b) {
   return (mean[0] + mean[1] + mean[2]) / 3.0;
 }
 
+// "NUMBER=PATH"
+bool split_assignment(const std::string& text, double& number, std::string& path) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) return false;
+  char* end = nullptr;
+  const std::string head = text.substr(0, eq);
+  number = std::strtod(head.c_str(), &end);
+  if (end == nullptr || *end != '\0') return false;
+  path = text.substr(eq + 1);
+  return !path.empty();
+}
+
+double pearson(const std::vector<double>& a, const std::vector<double>& b) {
+  const auto n = static_cast<double>(a.size());
+  double ma = 0, mb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ma += a[i];
+    mb += b[i];
+  }
+  ma /= n;
+  mb /= n;
+  double sab = 0, saa = 0, sbb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    sab += (a[i] - ma) * (b[i] - mb);
+    saa += (a[i] - ma) * (a[i] - ma);
+    sbb += (b[i] - mb) * (b[i] - mb);
+  }
+  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0;  // a constant has no correlation
+}
+
+double median_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+// Compared at a quarter of the size: the pose is in the large shapes.
+cv::Mat small_rgb(const cv::Mat& rgb) {
+  cv::Mat out;
+  cv::resize(rgb, out, cv::Size(rgb.cols / 4, rgb.rows / 4), 0, 0, cv::INTER_AREA);
+  return out;
+}
+
+int yaw_mode(const std::vector<std::string>& ref_args, const std::vector<std::string>& segment_args,
+             int width, int height, int min_frames, double min_span) {
+  std::vector<std::pair<double, cv::Mat>> refs;
+  for (const auto& arg : ref_args) {
+    double yaw = 0;
+    std::string path;
+    if (!split_assignment(arg, yaw, path)) {
+      std::cerr << "frame_check: bad --yaw-ref " << arg << " (want YAW=FILE.png)\n";
+      return 2;
+    }
+    cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
+    if (bgr.cols != width || bgr.rows != height) {
+      std::cerr << "frame_check: " << path << ": missing or not " << width << "x" << height << "\n";
+      return 2;
+    }
+    cv::Mat rgb;
+    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+    refs.emplace_back(yaw, small_rgb(rgb));
+  }
+  if (refs.size() < 3) {
+    std::cerr << "frame_check: yaw mode needs at least 3 --yaw-ref renders\n";
+    return 2;
+  }
+  const std::size_t frame_bytes = static_cast<std::size_t>(width) * height * 3;
+  std::vector<double> face_yaw, avatar_yaw;
+  std::vector<std::pair<double, double>> medians;  // (face yaw, median avatar yaw)
+  bool enough = true;
+  std::string per_segment;
+  for (const auto& arg : segment_args) {
+    double yaw = 0;
+    std::string path;
+    if (!split_assignment(arg, yaw, path)) {
+      std::cerr << "frame_check: bad --segment " << arg << " (want YAW=FRAMES.rgb)\n";
+      return 2;
+    }
+    std::ifstream in(path, std::ios::binary);
+    cv::Mat frame(height, width, CV_8UC3);
+    std::vector<double> estimates;
+    while (
+        in.read(reinterpret_cast<char*>(frame.data), static_cast<std::streamsize>(frame_bytes))) {
+      const cv::Mat small = small_rgb(frame);
+      double best = 1e9, best_yaw = 0;
+      for (const auto& [ref_yaw, ref] : refs) {
+        const double d = mean_abs_diff(small, ref);
+        if (d < best) {
+          best = d;
+          best_yaw = ref_yaw;
+        }
+      }
+      estimates.push_back(best_yaw);
+      face_yaw.push_back(yaw);
+      avatar_yaw.push_back(best_yaw);
+    }
+    if (static_cast<int>(estimates.size()) < min_frames) enough = false;
+    medians.emplace_back(yaw, median_of(estimates));
+    char text[96];
+    std::snprintf(text, sizeof text, " face %+.0f -> avatar %+.0f (%zu frames);", yaw,
+                  medians.back().second, estimates.size());
+    per_segment += text;
+  }
+  std::sort(medians.begin(), medians.end());
+  bool ordered = true;
+  for (std::size_t i = 1; i < medians.size(); ++i)
+    ordered = ordered && medians[i].second > medians[i - 1].second;
+  const double span = medians.empty() ? 0 : medians.back().second - medians.front().second;
+  const double r = face_yaw.size() >= 2 ? pearson(face_yaw, avatar_yaw) : 0;
+  std::printf(
+      "r=%.2f span=%.0f ordered=%s;%s wanted r >= 0.8, medians in the faces' order, "
+      "span >= %.0f deg, >= %d frames a segment\n",
+      r, span, ordered ? "yes" : "no", per_segment.c_str(), min_span, min_frames);
+  return enough && ordered && r >= 0.8 && span >= min_span ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -35,17 +166,30 @@ int main(int argc, char** argv) {
   std::string size;
   int min_frames = 60;
   double max_mean_diff = 6;
-  app.add_option("--frames", frames_path, "Raw RGB24 frames, back to back")->required();
-  app.add_option("--reference", reference_path, "The avatar rendered by toonface")->required();
+  std::vector<std::string> yaw_refs, segments;
+  double min_span = 8;
+  app.add_option("--frames", frames_path, "Raw RGB24 frames, back to back");
+  app.add_option("--reference", reference_path, "The avatar rendered by toonface");
   app.add_option("--size", size, "WxH of the frames")->required();
-  app.add_option("--min-frames", min_frames, "Fewest frames that must be there");
+  app.add_option("--min-frames", min_frames, "Fewest frames that must be there (a segment)");
   app.add_option("--max-mean-diff", max_mean_diff, "Largest mean |difference| per frame, 0..255");
+  std::string pixfmt = "rgb24";
+  app.add_option("--pixfmt", pixfmt, "--frames format: rgb24, yuyv422 or yuv420p")
+      ->check(CLI::IsMember({"rgb24", "yuyv422", "yuv420p"}));
+  app.add_option("--yaw-ref", yaw_refs, "Yaw mode: YAW=PNG, the avatar rendered at that yaw");
+  app.add_option("--segment", segments, "Yaw mode: FACE_YAW=FRAMES.rgb, read while showing it");
+  app.add_option("--min-span", min_span, "Yaw mode: smallest span of the avatar's yaw, degrees");
   CLI11_PARSE(app, argc, argv);
 
   int width = 0;
   int height = 0;
   if (std::sscanf(size.c_str(), "%dx%d", &width, &height) != 2 || width <= 0 || height <= 0) {
     std::cerr << "frame_check: bad --size " << size << "\n";
+    return 2;
+  }
+  if (!segments.empty()) return yaw_mode(yaw_refs, segments, width, height, min_frames, min_span);
+  if (frames_path.empty() || reference_path.empty()) {
+    std::cerr << "frame_check: give --frames and --reference (or --segment and --yaw-ref)\n";
     return 2;
   }
   cv::Mat reference_bgr = cv::imread(reference_path, cv::IMREAD_COLOR);
@@ -76,11 +220,28 @@ int main(int argc, char** argv) {
     std::cerr << "frame_check: " << frames_path << ": cannot open\n";
     return 2;
   }
-  const std::size_t frame_bytes = static_cast<std::size_t>(width) * height * 3;
+  // The raw layout of one frame, and how it becomes RGB.
+  cv::Mat raw;
+  int conversion = -1;
+  if (pixfmt == "yuyv422") {
+    raw.create(height, width, CV_8UC2);
+    conversion = cv::COLOR_YUV2RGB_YUY2;
+  } else if (pixfmt == "yuv420p") {
+    raw.create(height * 3 / 2, width, CV_8UC1);
+    conversion = cv::COLOR_YUV2RGB_I420;
+  } else {
+    raw.create(height, width, CV_8UC3);
+  }
+  const std::size_t frame_bytes = raw.total() * raw.elemSize();
   std::vector<double> diffs;
-  cv::Mat frame(height, width, CV_8UC3);
-  while (in.read(reinterpret_cast<char*>(frame.data), static_cast<std::streamsize>(frame_bytes)))
+  cv::Mat frame;
+  while (in.read(reinterpret_cast<char*>(raw.data), static_cast<std::streamsize>(frame_bytes))) {
+    if (conversion >= 0)
+      cv::cvtColor(raw, frame, conversion);
+    else
+      frame = raw;
     diffs.push_back(mean_abs_diff(frame, reference));
+  }
 
   std::vector<double> sorted = diffs;
   std::sort(sorted.begin(), sorted.end());

@@ -10,18 +10,23 @@
 set -u
 export TMPDIR=/tmp
 cd /tmp || exit 1
+# Every TF_* setting of the host-side run (run-qemu.sh), copied by init.sh.
+# shellcheck disable=SC1091
+[ -r /tmp/tf.env ] && . /tmp/tf.env
 
 toonface="$TF_BUILD/daemon/toonface"
 guest_tests="$TF_BUILD/tests/v4l2/v4l2_guest_tests"
 frame_check="$TF_BUILD/tests/v4l2/v4l2_frame_check"
+stall_probe="$TF_BUILD/tests/v4l2/v4l2_stall_probe"
 cap=/dev/video0
 out=/dev/video1
 excl=/dev/video10
 shared=/dev/video11
 
-pass() { echo "TFTEST PASS $1 ${*:2}"; }
-fail() { echo "TFTEST FAIL $1 ${*:2}"; }
-skip() { echo "TFTEST SKIP $1 ${*:2}"; }
+# (each line ends with the guest's uptime, for the suite's timing)
+pass() { echo "TFTEST PASS $1 ${*:2} [$(uptime_s) s]"; }
+fail() { echo "TFTEST FAIL $1 ${*:2} [$(uptime_s) s]"; }
+skip() { echo "TFTEST SKIP $1 ${*:2} [$(uptime_s) s]"; }
 want() { [[ " $TF_TESTS " == *" all "* || " $TF_TESTS " == *" $1 "* ]]; }
 mp() { modprobe -d "$TF_MODULES" "$@"; }
 uptime_s() { cut -d' ' -f1 /proc/uptime; }
@@ -71,18 +76,18 @@ wait_node() {
 # rendered with the camera at 30 fps, 4.4 fps at 5 fps; the renderer alone
 # (bench_render) does 4.0 fps. The tests here need frames, not tracking.
 start_toonface() { # NAME INPUT OUT_SIZE FORMAT TARGET...
-  local name=$1 input=$2 size=$3 format=$4
+  local name=$1 input=$2 size=$3 format=$4 tf_input_size=${tf_input_size:-640x480}
   shift 4
   local targets=""
   for t in "$@"; do targets+="\"v4l2:$t\", "; done
   cat >"/tmp/$name.toml" <<EOF
 [input]
 source = "$input"
-width = 640
-height = 480
+width = ${tf_input_size%x*}
+height = ${tf_input_size#*x}
 fps = ${tf_input_fps:-5}
 timeout_ms = 1000
-reopen_interval_ms = 500
+reopen_interval_ms = ${tf_reopen_ms:-500}
 [output]
 width = ${size%x*}
 height = ${size#*x}
@@ -91,18 +96,29 @@ targets = [${targets%, }]
 v4l2_format = "$format"
 [log]
 level = "info"
+${tf_extra_toml:-}
 EOF
   tf_log="/tmp/$name.log"
   # shellcheck disable=SC2086 # TF_GUEST_ENV / tf_extra_env: NAME=VALUE words
   env ${TF_GUEST_ENV:-} ${tf_extra_env:-} "$toonface" run --config "/tmp/$name.toml" >"$tf_log" 2>&1 &
   tf_pid=$!
-  echo "TFTEST INFO $name: toonface started at $(uptime_s) s"
+  # How late the guest wakes any sleeper meanwhile (see check_rate).
+  probe_pid=""
+  if [ -x "$stall_probe" ]; then
+    "$stall_probe" >"/tmp/$name.stalls" 2>&1 &
+    probe_pid=$!
+  fi
+  echo "TFTEST INFO $name: toonface started at $(uptime_s) s ($(date +%T.%3N))"
   # Loading dlib's model and compiling llvmpipe's shaders is slow under
   # emulation; a deadline in seconds, not in polls (each poll is slow too).
   local deadline=$((SECONDS + ${TF_START_TIMEOUT_S:-90}))
   while [ $SECONDS -lt $deadline ]; do
     if grep -q -E '(\]|info:) running$' "$tf_log" 2>/dev/null; then
       echo "TFTEST INFO $name: toonface running at $(uptime_s) s"
+      # Where the start went: the time of each log line up to "running"
+      # (the process started at the first INFO line's uptime).
+      echo "TFTEST INFO $name: start log: $(sed -n '1,/ running$/p' "$tf_log" |
+        sed -n 's/^[0-9-]* \([0-9:.]*\) [a-z]*: \(.\{0,40\}\).*/\1 \2;/p' | tr '\n' ' ')"
       return 0
     fi
     kill -0 "$tf_pid" 2>/dev/null || break
@@ -121,13 +137,13 @@ stop_toonface() {
   kill -KILL "$tf_pid" 2>/dev/null
   wait "$tf_pid" 2>/dev/null
   tf_pid=""
+  if [ -n "${probe_pid:-}" ]; then
+    kill -TERM "$probe_pid" 2>/dev/null
+    wait "$probe_pid" 2>/dev/null
+    probe_pid=""
+  fi
 }
 
-# RAW (native pix fmt) -> RGB24 frames file, for v4l2_frame_check.
-to_rgb() { # IN PIXFMT SIZE OUT
-  ffmpeg -nostdin -loglevel error -y -f rawvideo -pix_fmt "$2" -s "$3" -i "$1" \
-    -f rawvideo -pix_fmt rgb24 "$4"
-}
 
 # --- groups -----------------------------------------------------------------
 
@@ -144,7 +160,8 @@ test_rig() {
 
 test_capture() {
   v4l2-ctl -d "$cap" --set-input 0 >/dev/null
-  TF_VIVID_CAPTURE=$cap timeout 120 "$guest_tests" --gtest_color=no >/tmp/capture.out 2>&1
+  TF_VIVID_CAPTURE=$cap timeout 120 "$guest_tests" --gtest_color=no \
+    ${TF_CAPTURE_FILTER:+--gtest_filter="$TF_CAPTURE_FILTER"} >/tmp/capture.out 2>&1
   local rc=$?
   sed -n 's/^\[ info \] /  /p' /tmp/capture.out
   local line
@@ -202,21 +219,25 @@ vcam_case() { # FORMAT SIZE
     else
       fail "$name.$label.ffmpeg" "ffmpeg failed: $(tail -n 2 /tmp/ff.err | tr '\n' ' ')"
     fi
+    # v4l2-ctl's raw frames are checked as they are (frame_check converts
+    # them): an ffmpeg to convert them would cost seconds to start under TCG.
     if timeout "$limit" v4l2-ctl -d "$dev" --stream-mmap --stream-count=60 --stream-to=/tmp/ctl.raw \
-      >/dev/null 2>/tmp/ctl.err && to_rgb /tmp/ctl.raw "$pixfmt" "$size" /tmp/ctl.rgb; then
-      report_check "$name.$label.v4l2-ctl" /tmp/ctl.rgb "$size"
+      >/dev/null 2>/tmp/ctl.err; then
+      report_check "$name.$label.v4l2-ctl" /tmp/ctl.raw "$size" "$pixfmt"
     else
       fail "$name.$label.v4l2-ctl" "v4l2-ctl failed: $(tail -n 2 /tmp/ctl.err | tr '\n' ' ')"
     fi
   done
+  # CI: the compliance checks on this toonface, rather than a start of its own.
+  [ "${TF_VCAM_COMPLIANCE:-0}" = 1 ] && compliance_checks "$format" "$size"
   stop_toonface
   grep -E 'frames: ' "$tf_log" | sed 's/^/  /'
 }
-report_check() { report_check_n "$1" "$2" "$3" 60; }
-report_check_n() { # NAME FRAMES SIZE MIN_FRAMES
+report_check() { report_check_n "$1" "$2" "$3" 60 "${4:-rgb24}"; }
+report_check_n() { # NAME FRAMES SIZE MIN_FRAMES [PIXFMT: rgb24 yuyv422 yuv420p]
   local summary
   if summary=$("$frame_check" --frames "$2" --size "$3" --reference "/tmp/ref-$3.png" \
-    --min-frames "$4" --max-mean-diff 6 2>&1); then
+    --pixfmt "${5:-rgb24}" --min-frames "$4" --max-mean-diff 6 2>&1); then
     pass "$1" "$summary"
   else
     fail "$1" "$(echo "$summary" | tr '\n' ' ')"
@@ -232,19 +253,43 @@ test_vcam() {
   done
 }
 
-# The render loop's report at stop: "rendered R, late ticks L, ...; W s".
-# Kept its 30 fps schedule when few ticks started late.
+# 4. "keeps writing at 30 fps throughout", from the output thread's report
+# at stop (daemon/pipeline_output.hpp counts every write to the sinks):
+#   "output: written W at F fps over T s (slowest whole second S of N,
+#    second I), repeated P (renderer late), missed ticks M"
+# Passes when the writes per second over the whole run are within 10% of
+# the configured 30 (F >= TF_RATE_MIN_FPS, default 27), no whole second
+# since the first write had fewer than TF_RATE_MIN_SECOND (default 15)
+# writes (throughout, not just on average: a writer that stalls for half a
+# second, say while the camera is reopened, fails), over at least 5 whole
+# seconds. The renderer-bound output this replaced wrote ~4 fps here.
+# Why not 30 exactly: under TCG the guest's 2 vCPUs are saturated (llvmpipe,
+# the tracker, readers, module loads), and on a shared 2-core host the vCPU
+# threads themselves are preempted, so the output thread now and then wakes
+# more than a period late and skips a tick (counted as missed); measured
+# 27.6-29.6 fps overall, slowest seconds 19-26, on a host busy with other
+# jobs. Repeats are expected (the renderer makes ~4 fps); reported, not judged.
 check_rate() { # NAME LOG
-  local line rendered late
-  line=$(grep -o 'rendered [0-9]*, late ticks [0-9]*' "$2" | tail -n1)
-  rendered=$(echo "$line" | awk '{print $2}' | tr -d ,)
-  late=$(echo "$line" | awk '{print $5}')
-  if [ -z "$rendered" ]; then
-    fail "$1" "no frame report in the log"
-  elif [ $((late * 10)) -le $((rendered + late)) ]; then
-    pass "$1" "rendered $rendered, late ticks $late"
+  local line written fps slowest seconds
+  local min_fps=${TF_RATE_MIN_FPS:-27} min_second=${TF_RATE_MIN_SECOND:-15}
+  line=$(grep -o 'output: written .*' "$2" | tail -n1)
+  written=$(echo "$line" | awk '{print $3}')
+  fps=$(echo "$line" | awk '{print $5}')
+  slowest=$(echo "$line" | sed -n 's/.*slowest whole second \([0-9]*\) of \([0-9]*\).*/\1/p')
+  seconds=$(echo "$line" | sed -n 's/.*slowest whole second \([0-9]*\) of \([0-9]*\).*/\2/p')
+  local criterion="wanted >= $min_fps fps overall, >= $min_second writes in every whole second, >= 5 s"
+  # The guest's own wake-up lateness over the same run (v4l2_stall_probe):
+  # stalls there are the emulation's, not toonface's.
+  local stalls
+  stalls=$(cat "${2%.log}.stalls" 2>/dev/null)
+  echo "TFTEST INFO $1 guest ${stalls:-stalls: not measured} (while toonface ran)"
+  if [ -z "$written" ] || [ -z "$slowest" ]; then
+    fail "$1" "no output report in the log ($criterion)"
+  elif awk -v f="$fps" -v s="$slowest" -v n="$seconds" -v a="$min_fps" -v b="$min_second" \
+    'BEGIN {exit !(f >= a && s >= b && n >= 5)}'; then
+    pass "$1" "${line#output: }; $criterion"
   else
-    fail "$1" "rendered $rendered, late ticks $late (more than 10% of the ticks late)"
+    fail "$1" "${line#output: }; $criterion"
   fi
 }
 # Lines a healthy run should not have (the expected ones are filtered out).
@@ -275,6 +320,25 @@ test_consumers() {
     fi
     sleep 2
   done
+  # What a reader receives: v4l2-ctl prints its frame rate once a second.
+  # The reader, not toonface, may be what limits it under emulation.
+  # (v4l2-ctl's own fps figures count the buffers v4l2loopback had queued
+  # before it started, so the rate here is frames over the wall time.)
+  local t0 t1
+  t0=$(uptime_s)
+  if timeout 30 v4l2-ctl -d "$excl" --stream-mmap --stream-count=150 --stream-to=/dev/null \
+    >/tmp/c3.out 2>&1; then
+    t1=$(uptime_s)
+    local rate
+    rate=$(awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.1f", 150 / (b - a)}')
+    if awk -v r="$rate" 'BEGIN {exit !(r >= 25)}'; then
+      pass consumers.reader3_rate "v4l2-ctl got 150 frames in $(awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.2f", b - a}') s: $rate fps (wanted >= 25, its own start included)"
+    else
+      fail consumers.reader3_rate "v4l2-ctl got 150 frames at $rate fps (wanted >= 25)"
+    fi
+  else
+    fail consumers.reader3_rate "v4l2-ctl failed: $(tail -n 2 /tmp/c3.out | tr '\n' ' ')"
+  fi
   stop_toonface
   check_rate consumers.rate "$tf_log"
   check_quiet consumers.log "$tf_log"
@@ -283,16 +347,22 @@ test_consumers() {
 # 5. The camera goes away under toonface (vivid's Disconnect control, then
 # the module is removed) and comes back (module loaded again): toonface logs
 # the loss once, keeps writing the idle avatar, and captures again.
+# vivid's Disconnect makes every ioctl on the open fd fail with ENODEV and
+# re-registers the device as soon as its last user closes it (vivid-core.c,
+# vivid_fop_release): a toonface that lets the device go on the error
+# (daemon/io/v4l2_source.cpp) sees it come back at its next reopen, and then
+# holds it again. So the module can go only in the reopen interval, here
+# 3 s; rmmod is tried every 0.2 s from the Disconnect on, and succeeds only
+# if toonface closed the fd and unmapped its buffers.
 test_loss() {
   render_reference 640x480
-  start_toonface loss "v4l2:$cap" 640x480 yuyv "$excl" || {
+  tf_reopen_ms=3000 start_toonface loss "v4l2:$cap" 640x480 yuyv "$excl" || {
     fail loss "toonface did not start"
     return
   }
   wait_writer "$excl"
   sleep 1
   v4l2-ctl -d "$cap" --set-ctrl disconnect=1 2>/tmp/loss.err || fail loss.disconnect "$(cat /tmp/loss.err)"
-  sleep 1
   local removed=no
   local deadline=$((SECONDS + 10))
   while [ $SECONDS -lt $deadline ]; do
@@ -302,7 +372,14 @@ test_loss() {
     fi
     sleep 0.2
   done
-  [ $removed = yes ] || fail loss.rmmod "vivid stays in use after Disconnect: toonface did not close it"
+  if [ $removed = yes ]; then
+    pass loss.rmmod "vivid removed at $(uptime_s) s: toonface let the device go"
+  else
+    fail loss.rmmod "vivid stays in use after Disconnect: $(grep '^vivid ' /proc/modules)"
+    echo "TFTEST INFO loss.rmmod toonface's fds: $(ls -l /proc/"$tf_pid"/fd 2>/dev/null | grep -o '/dev/[a-z0-9]*' | sort | uniq -c | tr '\n' ' ')"
+    echo "TFTEST INFO loss.rmmod toonface's video maps: $(grep -c video /proc/"$tf_pid"/maps 2>/dev/null)"
+    echo "TFTEST INFO loss.rmmod log: $(grep -E 'input|error' "$tf_log" | tail -n 4 | tr '\n' ' ')"
+  fi
   rm -f /tmp/l.rgb
   if timeout 30 ffmpeg -nostdin -loglevel error -y -f v4l2 -i "$excl" -frames:v 30 \
     -f rawvideo -pix_fmt rgb24 /tmp/l.rgb 2>/tmp/l.err; then
@@ -310,7 +387,7 @@ test_loss() {
   else
     fail loss.idle_avatar_while_lost "ffmpeg failed: $(tail -n 2 /tmp/l.err | tr '\n' ' ')"
   fi
-  sleep 1.5 # several reopen attempts against a missing device
+  sleep 4 # a reopen attempt (every 3 s) against a missing device
   load_vivid && v4l2-ctl -d "$cap" --set-input 0 >/dev/null
   local back=no
   local deadline=$((SECONDS + 15))
@@ -334,41 +411,158 @@ test_loss() {
   check_quiet loss.log "$tf_log" 'input lost'
 }
 
+# Why each v4l2-compliance failure on the virtual camera remains: read from
+# its "fail:" lines (v4l2-compliance 1.22, v4l2loopback 0.12.7) with
+# toonface writing. None is in what toonface sets (format, size, 30/1 rate);
+# each is how v4l2loopback answers. A failure not listed here is new and is
+# reported as unexplained (a FAIL of its own).
+compliance_blame() { # PREFIX COMPLIANCE_OUTPUT
+  local test why
+  # (a pipe: the guest has no /dev/fd for bash's process substitution)
+  sed -n 's/^[[:space:]]*\(test .*\): FAIL.*/\1/p' "$2" | while read -r test; do
+    case "$test" in
+      "test VIDIOC_QUERYCAP")
+        why="v4l2loopback: with exclusive_caps=0 one node reports both video capture and video output in device_caps, which v4l2-compliance forbids (exclusive_caps=1, what Chrome needs, does not)" ;;
+      "test for unlimited opens")
+        why="v4l2loopback: a second open of the node gets other capabilities than the first (exclusive_caps switches a node between output and capture with its writer)" ;;
+      "test VIDIOC_ENUM_FMT/FRAMESIZES/FRAMEINTERVALS" | "test VIDIOC_G_FMT")
+        why="v4l2loopback: with a writer it drops V4L2_CAP_VIDEO_OUTPUT from the caps it reports but still answers ENUM_FMT/G_FMT for the output buffer type" ;;
+      "test VIDIOC_G/S_PARM")
+        why="v4l2loopback: lists frame intervals (ENUM_FRAMEINTERVALS) but its G_PARM capture.capability lacks V4L2_CAP_TIMEPERFRAME; the rate itself is toonface's 30/1 (v4l2-ctl --all)" ;;
+      "test VIDIOC_REQBUFS/CREATE_BUFS/QUERYBUF")
+        why="v4l2loopback: a buffer the reader requested and nobody has filled yet has no timestamp type (neither MONOTONIC nor COPY); toonface's write() cannot reach the reader's buffers" ;;
+      *)
+        fail "$1.unexplained" "$test: FAIL (not a known v4l2loopback limitation)"
+        continue ;;
+    esac
+    echo "TFTEST INFO $1.remaining $test: $why"
+  done
+}
+
 # 6. What browsers see: v4l2-ctl --all and v4l2-compliance on the virtual
 # camera while toonface writes to it.
 test_compliance() {
-  local format size fourcc
-  for format in yuyv i420; do
-    size=640x480
-    fourcc=YUYV
-    [ $format = i420 ] && fourcc=YU12
-    start_toonface "compliance-$format" "v4l2:$cap" $size $format "$excl" || {
+  local format size=640x480
+  for format in ${TF_COMPLIANCE_FORMATS:-yuyv i420}; do
+    start_toonface "compliance-$format" "v4l2:$cap" $size $format "$excl" "$shared" || {
       fail "compliance.$format" "toonface did not start"
       continue
     }
-    wait_writer "$excl"
-    v4l2-ctl -d "$excl" --all >/tmp/all.txt 2>&1
-    v4l2-ctl -d "$excl" --list-formats-ext >/tmp/fmts.txt 2>&1
-    local problems=""
-    grep -q 'Video Capture' /tmp/all.txt || problems+="no Video Capture capability; "
-    grep -q "Width/Height *: ${size%x*}/${size#*x}" /tmp/all.txt || problems+="size is not $size; "
-    grep -q "Pixel Format *: '$fourcc'" /tmp/all.txt || problems+="pixel format is not $fourcc; "
-    grep -q 'Frames per second: 30.000' /tmp/all.txt || problems+="frame rate is not 30/1; "
-    if [ -z "$problems" ]; then
-      pass "compliance.$format.all" "$(grep -E 'Card type|Pixel Format|Frames per second' /tmp/all.txt | tr -s ' ' | tr '\n' ';')"
-    else
-      fail "compliance.$format.all" "$problems"
-      sed 's/^/  /' /tmp/all.txt | head -n 60
-    fi
-    timeout 60 v4l2-compliance -d "$excl" >/tmp/comp.txt 2>&1
-    local summary
-    summary=$(grep -E '^Total' /tmp/comp.txt | tail -n1)
-    echo "TFTEST INFO compliance.$format.v4l2-compliance ${summary:-no summary}"
-    grep -E 'fail:' /tmp/comp.txt | sed 's/^/  /' | head -n 20
-    [ -n "$summary" ] && pass "compliance.$format.v4l2-compliance-ran" "$summary" ||
-      fail "compliance.$format.v4l2-compliance-ran" "$(tail -n 3 /tmp/comp.txt | tr '\n' ' ')"
+    compliance_checks "$format" "$size"
     stop_toonface
   done
+}
+# With toonface writing FORMAT at SIZE to both loopback devices.
+compliance_checks() { # FORMAT SIZE
+  local format=$1 size=$2 fourcc=YUYV
+  [ "$format" = i420 ] && fourcc=YU12
+  wait_writer "$excl"
+  v4l2-ctl -d "$excl" --all >/tmp/all.txt 2>&1
+  v4l2-ctl -d "$excl" --list-formats-ext >/tmp/fmts.txt 2>&1
+  local problems=""
+  grep -q 'Video Capture' /tmp/all.txt || problems+="no Video Capture capability; "
+  grep -q "Width/Height *: ${size%x*}/${size#*x}" /tmp/all.txt || problems+="size is not $size; "
+  grep -q "Pixel Format *: '$fourcc'" /tmp/all.txt || problems+="pixel format is not $fourcc; "
+  grep -q 'Frames per second: 30.000' /tmp/all.txt || problems+="frame rate is not 30/1; "
+  if [ -z "$problems" ]; then
+    pass "compliance.$format.all" "$(grep -E 'Card type|Pixel Format|Frames per second' /tmp/all.txt | tr -s ' ' | tr '\n' ';')"
+  else
+    fail "compliance.$format.all" "$problems"
+    sed 's/^/  /' /tmp/all.txt | head -n 60
+  fi
+  local dev label summary
+  for dev in "$excl" "$shared"; do
+    label=exclusive
+    [ "$dev" = "$shared" ] && label=shared
+    wait_writer "$dev" >/dev/null
+    timeout 60 v4l2-compliance -d "$dev" >/tmp/comp.txt 2>&1
+    summary=$(grep -E '^Total' /tmp/comp.txt | tail -n1)
+    echo "TFTEST INFO compliance.$format.$label.v4l2-compliance ${summary:-no summary}"
+    # Each failure: the check's "fail: FILE(LINE): what" and its test's
+    # "test NAME: FAIL" line, and the warnings.
+    grep -E 'fail:|: FAIL|warn:' /tmp/comp.txt | grep -v -E 'may or may not be a problem|mail-archive' |
+      head -n 40 | tr -s ' \t' ' ' | sed "s/^/TFTEST INFO compliance.$format.$label.detail /"
+    compliance_blame "compliance.$format.$label" /tmp/comp.txt
+    [ -n "$summary" ] && pass "compliance.$format.$label.v4l2-compliance-ran" "$summary" ||
+      fail "compliance.$format.$label.v4l2-compliance-ran" "$(tail -n 3 /tmp/comp.txt | tr '\n' ' ')"
+  done
+}
+
+# 3. The whole path: a face on vivid's output, looped to its capture input
+# -> toonface (v4l2:/dev/video0) -> v4l2loopback -> ffmpeg; the avatar's
+# yaw follows the face. run-qemu.sh took three frames of video14.wmv whose
+# yaw the CLM reference gives (face-poses.txt: "YAW FILE", YUYV 720x480)
+# and rendered the avatar at known yaws (ref-yaw-Y.png). Each pose is
+# played (looped) into the output for a while, then ffmpeg reads frames of
+# the avatar; v4l2_frame_check --segment says which yaw each frame shows
+# and whether those follow the faces' (see frame_check.cpp). Under
+# emulation the tracker and renderer make a few frames a second, so a
+# pose is held (TF_FACE_SETTLE_S) until toonface has acquired the face and
+# the avatar has eased to it, rather than streamed as a moving video whose
+# frames could not be matched to what the reader got.
+# vivid loops output to capture only S-Video to S-Video with the same
+# standard, size, format and field: NTSC 720x480 YUYV interlaced on both.
+test_face() {
+  local poses="$TF_REFS/face-poses.txt"
+  [ -f "$poses" ] || {
+    skip face "no face frames (video14.wmv not in the test data)"
+    return
+  }
+  local setup=/tmp/face-setup.err
+  if ! { v4l2-ctl -d "$cap" --set-input 2 && v4l2-ctl -d "$cap" -s ntsc &&
+    v4l2-ctl -d "$out" --set-output 0 && v4l2-ctl -d "$out" -s ntsc &&
+    v4l2-ctl -d "$cap" --set-fmt-video=width=720,height=480,pixelformat=YUYV,field=interlaced &&
+    v4l2-ctl -d "$out" --set-fmt-video-out=width=720,height=480,pixelformat=YUYV,field=interlaced &&
+    v4l2-ctl -d "$cap" --set-ctrl loop_video=1 && v4l2-ctl -d "$cap" --set-ctrl osd_text_mode=2; } \
+    >/dev/null 2>"$setup"; then
+    fail face.setup "$(tr '\n' ' ' <"$setup")"
+    v4l2-ctl -d "$cap" --set-input 0 >/dev/null 2>&1
+    return
+  fi
+  local feeder="" segments=() n=0 yaw file
+  play() { # FILE: loop one frame into vivid's output until stopped
+    [ -n "$feeder" ] && kill "$feeder" 2>/dev/null && wait "$feeder" 2>/dev/null
+    v4l2-ctl -d "$out" --stream-out-mmap --stream-from="$1" --stream-loop >/dev/null 2>&1 &
+    feeder=$!
+  }
+  play "$(awk 'NR == 1 {print $2}' "$poses")"
+  tf_input_size=720x480 tf_extra_toml=$'[avatar]\ncalibrate_s = 0.0' \
+    start_toonface face "v4l2:$cap" 640x480 yuyv "$excl" || {
+    fail face "toonface did not start"
+    kill "$feeder" 2>/dev/null
+    return
+  }
+  wait_writer "$excl"
+  local yaw_refs=()
+  for file in "$TF_REFS"/ref-yaw-*.png; do
+    yaw=${file##*/ref-yaw-}
+    yaw_refs+=(--yaw-ref "${yaw%.png}=$file")
+  done
+  while read -r yaw file; do
+    n=$((n + 1))
+    [ $n -gt 1 ] && play "$file"
+    sleep "${TF_FACE_SETTLE_S:-8}"
+    rm -f "/tmp/face-$n.rgb"
+    timeout 30 ffmpeg -nostdin -loglevel error -y -f v4l2 -i "$excl" -frames:v 15 \
+      -f rawvideo -pix_fmt rgb24 "/tmp/face-$n.rgb" 2>/tmp/face.err ||
+      echo "TFTEST INFO face: ffmpeg failed on pose $n: $(tail -n 2 /tmp/face.err | tr '\n' ' ')"
+    segments+=(--segment "$yaw=/tmp/face-$n.rgb")
+    echo "TFTEST INFO face: pose $n (face yaw $yaw) read at $(uptime_s) s"
+  done <"$poses"
+  kill "$feeder" 2>/dev/null
+  wait "$feeder" 2>/dev/null
+  stop_toonface
+  grep -E 'frames: |output: written' "$tf_log" | sed 's/^/  /'
+  local summary
+  if summary=$("$frame_check" --size 640x480 "${yaw_refs[@]}" "${segments[@]}" --min-frames 10 \
+    --min-span 8 2>&1); then
+    pass face.yaw_follows "$summary"
+  else
+    fail face.yaw_follows "$(echo "$summary" | tr '\n' ' ')"
+  fi
+  echo "TFTEST INFO face: tracked $(grep -o 'tracked [0-9.]*%' "$tf_log" | tail -n1)"
+  v4l2-ctl -d "$cap" --set-ctrl loop_video=0 >/dev/null 2>&1
+  v4l2-ctl -d "$cap" --set-input 0 >/dev/null 2>&1
 }
 
 # Frame rate inside the guest (not in "all"; for tuning the rig): the
@@ -422,5 +616,6 @@ want vcam && test_vcam
 want consumers && test_consumers
 want loss && test_loss
 want compliance && test_compliance
+want face && test_face
 [[ " $TF_TESTS " == *" speed "* ]] && test_speed
 echo "TFTEST INFO guest finished at $(uptime_s) s"

@@ -45,6 +45,7 @@ for entry in $kept; do
   mount --bind "/keep/${entry%%:*}" "/host$dir" || fatal "cannot restore $dir"
 done
 mount -t tmpfs run /host/run
+cp /tf.env /host/tmp/tf.env
 mount --bind /dev /host/dev
 mkdir -p /dev/shm && mount -t tmpfs shm /host/dev/shm
 mount -t proc proc /host/proc

@@ -8,7 +8,10 @@
 #
 # TEST: the guest's test groups to run (default: all, see guest.sh).
 # Env: TF_VCAM_FORMATS / TF_VCAM_SIZES / TF_VCAM_DEVICES (=exclusive) narrow
-#      the virtual-camera matrix;
+#      the virtual-camera matrix; TF_CAPTURE_FILTER (a --gtest_filter) the
+#      capture tests; TF_COMPLIANCE_FORMATS (default "yuyv i420") the
+#      compliance group; TF_FACE_SETTLE_S (default 8) how long the face
+#      group holds each pose before reading;
 #      TF_V4L2_TIMEOUT_S (default 270) kills a guest that hangs;
 #      TF_V4L2_CACHE (default BUILD_DIR/v4l2-cache) holds the fetched kernel;
 #      TF_QEMU_CPU / TF_QEMU_SMP / TF_QEMU_ACCEL / TF_QEMU_MEM override the
@@ -57,6 +60,32 @@ for size in 640x480 1280x720; do
     die "toonface render --size $size failed"
 done
 
+# The whole-path test (guest group "face"): three frames of video14.wmv, as
+# YUYV 720x480 for vivid's S-Video output, with the yaw the CLM reference
+# gives them (frames 37, 1 and 22 of video14_pose.txt: about -14, +1 and
+# +10 deg), and the avatar rendered at yaws -30..30 to tell which yaw a
+# frame read from the virtual camera shows. Made here at native speed.
+# face-poses.txt: "YAW FILE" a line.
+rm -f "$refs/face-poses.txt"
+if [[ " $tests " == *" all "* || " $tests " == *" face "* ]] &&
+  [ -f "$data/video/webcam/video14.wmv" ] && [ -f "$data/video/webcam/clm_reference/video14_pose.txt" ]; then
+  : >"$refs/face-poses.txt.new"
+  for frame in 37 1 22; do
+    yaw=$(awk -v f="$frame" '$1 == f {printf "%.0f", $8 * 180 / 3.14159265}' \
+      "$data/video/webcam/clm_reference/video14_pose.txt")
+    ffmpeg -nostdin -loglevel error -y -i "$data/video/webcam/video14.wmv" \
+      -vf "select=eq(n\\,$((frame - 1))),scale=720:480" -frames:v 1 -pix_fmt yuyv422 \
+      -f rawvideo "$refs/face-$frame.yuyv" || die "cannot take frame $frame of video14.wmv"
+    echo "$yaw $refs/face-$frame.yuyv" >>"$refs/face-poses.txt.new"
+  done
+  for yaw in -30 -25 -20 -15 -10 -5 0 5 10 15 20 25 30; do
+    [ -f "$refs/ref-yaw-$yaw.png" ] ||
+      "$build/daemon/toonface" render --size 640x480 -p "yaw=$yaw" --out "$refs/ref-yaw-$yaw.png" \
+        >/dev/null 2>&1 || die "toonface render yaw=$yaw failed"
+  done
+  mv "$refs/face-poses.txt.new" "$refs/face-poses.txt"
+fi
+
 # The initramfs: busybox, /init, and the modules that reach the host root.
 work=$(mktemp -d "${TMPDIR:-/tmp}/toonface-v4l2.XXXXXX")
 trap 'rm -rf "$work"' EXIT
@@ -89,6 +118,12 @@ TF_SPEED_BENCH='${TF_SPEED_BENCH:-}'
 TF_SPEED_SIZES='${TF_SPEED_SIZES:-}'
 TF_SPEED_INPUT_FPS='${TF_SPEED_INPUT_FPS:-}'
 EOF
+# Every other TF_* setting (TF_CAPTURE_FILTER, TF_COMPLIANCE_FORMATS,
+# TF_FACE_SETTLE_S, ...) reaches guest.sh too: init.sh copies this file to
+# the guest's /tmp and guest.sh reads it.
+for name in $(compgen -e | grep '^TF_'); do
+  printf '%s=%q\n' "$name" "${!name}"
+done >>"$initrd_root/tf.env"
 (cd "$initrd_root" && find . | "$busybox_bin" cpio -o -H newc 2>/dev/null | gzip -1) >"$work/initrd.gz"
 
 log="$build/v4l2-guest.log"
