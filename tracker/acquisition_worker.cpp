@@ -61,18 +61,22 @@ void AcquisitionWorker::run(std::stop_token stop) {
       sequence = request_sequence_;
     }
     const auto start = std::chrono::steady_clock::now();
-    std::vector<cv::Rect> boxes = detector_.detect(image, 0);
+    const std::vector<FaceDetector::Scored> found = detector_.detect_scored(image, 0, kWeakScore);
     const double detect_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     const double s = 1.0 / scale;
-    for (cv::Rect& b : boxes) {
-      b = cv::Rect(static_cast<int>(std::lround(b.x * s)), static_cast<int>(std::lround(b.y * s)),
-                   static_cast<int>(std::lround(b.width * s)),
-                   static_cast<int>(std::lround(b.height * s)));
+    Answer answer{sequence, {}, {}, detect_ms};
+    for (const FaceDetector::Scored& f : found) {
+      const cv::Rect& b = f.box;
+      const cv::Rect full(
+          static_cast<int>(std::lround(b.x * s)), static_cast<int>(std::lround(b.y * s)),
+          static_cast<int>(std::lround(b.width * s)), static_cast<int>(std::lround(b.height * s)));
+      answer.weak_boxes_px.push_back(full);
+      if (f.score >= 0) answer.boxes_px.push_back(full);
     }
     {
       std::lock_guard lock(mutex_);
-      answer_ = Answer{sequence, std::move(boxes), detect_ms};
+      answer_ = std::move(answer);
       busy_ = false;
     }
     wake_.notify_all();

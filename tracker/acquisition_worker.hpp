@@ -16,10 +16,15 @@ namespace toonface::tracker {
 
 class AcquisitionWorker {
  public:
+  static constexpr double kWeakScore = -0.5;
+
   struct Answer {
     std::uint64_t frame_sequence = 0;
-    std::vector<cv::Rect> boxes_px;  // in full-frame pixels, largest first
-    double detect_ms = 0;            // the detector's run time, in the worker
+    std::vector<cv::Rect> boxes_px;  // faces (score >= 0), full-frame pixels, largest first
+    // Weaker candidates too (score >= kWeakScore): enough to confirm a face
+    // the tracker already follows, never to acquire one.
+    std::vector<cv::Rect> weak_boxes_px;
+    double detect_ms = 0;  // the detector's run time, in the worker
   };
 
   AcquisitionWorker();

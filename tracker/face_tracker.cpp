@@ -51,6 +51,8 @@ constexpr std::array<int, kLandmarkCount> kMirroredPoint = {
 // A moved box further than this (share of the face's width, or relative
 // size) from the box the landmarks give is taken to have drifted.
 constexpr double kMaxBoxDrift = 0.3;
+// How often the detector checks that a track is still on a face (verify()).
+constexpr std::int64_t kVerifyIntervalUs = 1'000'000;
 
 cv::Rect2d landmark_bounds(const Landmarks& landmarks) {
   float x0 = landmarks.points_px[0].x, x1 = x0, y0 = landmarks.points_px[0].y, y1 = y0;
@@ -203,6 +205,13 @@ class DlibFaceTracker final : public FaceTracker {
       }
     }
     previous_pyramid_ = std::move(pyramid);
+    if (fit) {
+      if (std::optional<AcquisitionWorker::Answer> elsewhere =
+              verify(small, small_scale, capture_time_us, frame_sequence)) {
+        lose();
+        fit = acquire_from(gray, *elsewhere);
+      }
+    }
     if (!fit) fit = acquire(gray, small, small_scale, frame_sequence);
     if (!fit) return state;
 
@@ -307,23 +316,64 @@ class DlibFaceTracker final : public FaceTracker {
   // frame loop never waits for it live), its boxes framing this frame's fit.
   std::optional<Checked> acquire(const cv::Mat& gray, const cv::Mat& small, double small_scale,
                                  std::uint64_t frame_sequence) {
+    verifying_ = false;  // an answer taken here serves the acquisition
     std::optional<AcquisitionWorker::Answer> answer = take_answer();
     std::optional<Checked> found;
-    if (answer) {
-      timing_.detect_ms = answer->detect_ms;
-      // The largest face that fits: identity is then kept by tracking.
-      for (const cv::Rect& box : answer->boxes_px) {
-        Checked c = check(gray, timed_fit(gray, box));
-        if (c.confidence < settings_.min_confidence) continue;
-        from_shape_ = BoxFromShape::calibrate(box, landmark_bounds(c.raw));
-        box_ = box;
-        reset_filters();
-        found = std::move(c);
-        break;
-      }
-    }
+    if (answer) found = acquire_from(gray, *answer);
     if (!found) submit(small, small_scale, frame_sequence);
     return found;
+  }
+
+  // The largest face that fits: identity is then kept by tracking.
+  std::optional<Checked> acquire_from(const cv::Mat& gray,
+                                      const AcquisitionWorker::Answer& answer) {
+    timing_.detect_ms = answer.detect_ms;
+    for (const cv::Rect& box : answer.boxes_px) {
+      Checked c = check(gray, timed_fit(gray, box));
+      if (c.confidence < settings_.min_confidence) continue;
+      from_shape_ = BoxFromShape::calibrate(box, landmark_bounds(c.raw));
+      box_ = box;
+      reset_filters();
+      last_verified_us_ = std::nullopt;
+      return c;
+    }
+    return std::nullopt;
+  }
+
+  // While tracking, once a second, the worker looks at a frame again (off
+  // the frame loop, like acquisition). A fit in a box that is not on the
+  // face any more (after a cut, or a head move too fast for the flow) still
+  // looks like a face to the shape model, and the box never moves back:
+  // on three held stills of video14 the track stayed where the first one
+  // had the face, 110 px off the second one, at confidence 1. So when the
+  // detector finds faces, but nothing at all where the track is (not even
+  // a weak candidate), the track is dropped and the largest face acquired.
+  // A face the detector cannot see (turned away) is kept: it is dropped only
+  // for a face found elsewhere. Returns that answer when the track must go.
+  std::optional<AcquisitionWorker::Answer> verify(const cv::Mat& small, double small_scale,
+                                                  std::int64_t capture_time_us,
+                                                  std::uint64_t frame_sequence) {
+    if (verifying_) {
+      std::optional<AcquisitionWorker::Answer> answer = take_answer();
+      if (!answer) return std::nullopt;  // live: not ready yet
+      verifying_ = false;
+      if (answer->boxes_px.empty()) return std::nullopt;
+      const auto on_track = [&](const cv::Rect& d) {
+        const cv::Point dc(d.x + d.width / 2, d.y + d.height / 2);
+        const cv::Point tc(box_.x + box_.width / 2, box_.y + box_.height / 2);
+        return box_.contains(dc) || d.contains(tc);
+      };
+      if (std::any_of(answer->weak_boxes_px.begin(), answer->weak_boxes_px.end(), on_track))
+        return std::nullopt;
+      return answer;
+    }
+    if (!last_verified_us_) last_verified_us_ = capture_time_us;
+    if (capture_time_us - *last_verified_us_ < kVerifyIntervalUs || worker_.pending())
+      return std::nullopt;
+    last_verified_us_ = capture_time_us;
+    submit(small, small_scale, frame_sequence);
+    verifying_ = true;
+    return std::nullopt;
   }
 
   // The previous box moved with the face's flow (tracker/face_motion.hpp).
@@ -473,7 +523,9 @@ class DlibFaceTracker final : public FaceTracker {
 
   std::optional<Landmarks> previous_;  // the last raw fit while tracking
   cv::Rect box_;
-  FlowPyramid previous_pyramid_;  // the previous frame's, at small_frame_scale
+  std::optional<std::int64_t> last_verified_us_;  // the track's last check by the detector
+  bool verifying_ = false;                        // that check's answer is awaited
+  FlowPyramid previous_pyramid_;                  // the previous frame's, at small_frame_scale
   BoxFromShape from_shape_;
   std::optional<std::int64_t> last_time_us_;
   std::vector<OneEuroFilter> filters_;

@@ -152,6 +152,38 @@ TEST(AcquireTrack, BlackFramesLoseTheFaceAtOnceAndItIsFoundWithinHalfASecond) {
   EXPECT_LE(found_after, static_cast<int>(std::floor(0.5 * fps)));
 }
 
+// Three stills of video14 held 3 s each (frames 37, 1, 22; the face moves
+// 110 px from the first to the second): a cut the flow cannot follow. The
+// track must be on each new still's face within 1.5 s (the detector's check
+// runs once a second), not stay where the face was.
+TEST(AcquireTrack, AfterACutTheTrackMovesToTheFaceWithinASecondAndAHalf) {
+  TOONFACE_REQUIRE_DATA(video, "video/webcam/video14.wmv");
+  const std::vector<cv::Mat> frames = read_gray_frames(video, nullptr);
+  ASSERT_GT(frames.size(), 40u);
+  auto tracker = testing::make_tracker();
+  ASSERT_TRUE(tracker);
+  const auto centre = [](const Landmarks& l) {
+    cv::Point2f c(0, 0);
+    for (const auto& p : l.points_px) c += p;
+    return c / static_cast<float>(kLandmarkCount);
+  };
+  constexpr int kHeld = 45, kSettled = 23;  // 3 s and 1.5 s at 15 fps
+  std::uint64_t k = 0;
+  for (const int still : {37, 1, 22}) {
+    const std::vector<Face> truth = testing::still_tracker().find_faces(frames[still], false);
+    ASSERT_EQ(truth.size(), 1u) << "frame " << still;
+    const cv::Point2f expected = centre(truth[0].landmarks);
+    const double width = truth[0].box_px.width;
+    int on_face = 0;
+    for (int i = 0; i < kHeld; ++i, ++k) {
+      const FaceState s = tracker->track(frames[still], static_cast<std::int64_t>(k) * 66'667, k);
+      if (i >= kSettled && s.tracked && cv::norm(centre(s.face.landmarks) - expected) < 0.1 * width)
+        ++on_face;
+    }
+    EXPECT_EQ(on_face, kHeld - kSettled) << "frame " << still << ": the track stayed off the face";
+  }
+}
+
 // multi_face.avi: a person close to the camera, two standing behind. The CLM
 // reference follows the man at the back for frames 1-387 (data README), so
 // our track, which must stay on the person in front, must be far from the
