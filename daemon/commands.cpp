@@ -34,9 +34,11 @@ void log_report(const PipelineReport& r) {
       r.frames_analysed > 0 ? 100.0 * static_cast<double>(r.frames_tracked) / r.frames_analysed : 0;
   spdlog::info(
       "frames: captured {}, dropped {} (slot) + {} (no buffer), analysed {}, tracked {:.1f}%, "
-      "rendered {}, late ticks {}, output errors {}, input losses {}; {:.2f} s",
+      "rendered {}, late ticks {}, repeated {} (camera output, renderer late), output errors {}, "
+      "input losses {}; {:.2f} s",
       r.frames_captured, r.frames_dropped_slot, r.frames_dropped_no_buffer, r.frames_analysed,
-      tracked_pct, r.frames_rendered, r.late_ticks, r.sink_errors, r.source_losses, r.wall_s);
+      tracked_pct, r.frames_rendered, r.late_ticks, r.frames_repeated, r.sink_errors,
+      r.source_losses, r.wall_s);
 }
 
 // A file that ends well before the duration its header announces was cut
