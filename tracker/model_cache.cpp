@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <fstream>
 #include <string>
@@ -20,7 +21,10 @@ std::optional<fs::path> model_cache_dir() {
 bool write_cache_file(const fs::path& file, const std::function<bool(std::ostream&)>& write) {
   std::error_code ec;
   fs::create_directories(file.parent_path(), ec);
-  const fs::path tmp = file.string() + ".tmp" + std::to_string(::getpid());
+  // Unique per process and per call: two loads may write the same cache.
+  static std::atomic<unsigned> calls{0};
+  const fs::path tmp =
+      file.string() + ".tmp" + std::to_string(::getpid()) + "-" + std::to_string(calls++);
   bool ok = false;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);

@@ -21,6 +21,7 @@ std::optional<std::filesystem::path> model_cache_dir();
 // `write` and renames it into place, so another process never reads half a
 // file. False (and nothing left behind) when `write` or any file operation
 // fails: a cache that cannot be written only costs the next start its time.
+// Thread-safe; concurrent writers of one file leave one of their files.
 bool write_cache_file(const std::filesystem::path& file,
                       const std::function<bool(std::ostream&)>& write);
 
