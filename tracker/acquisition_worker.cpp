@@ -65,14 +65,14 @@ void AcquisitionWorker::run(std::stop_token stop) {
     const double detect_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     const double s = 1.0 / scale;
-    Answer answer{sequence, {}, {}, detect_ms};
+    Answer answer{sequence, {}, detect_ms};
     for (const FaceDetector::Scored& f : found) {
       const cv::Rect& b = f.box;
-      const cv::Rect full(
-          static_cast<int>(std::lround(b.x * s)), static_cast<int>(std::lround(b.y * s)),
-          static_cast<int>(std::lround(b.width * s)), static_cast<int>(std::lround(b.height * s)));
-      answer.weak_boxes_px.push_back(full);
-      if (f.score >= 0) answer.boxes_px.push_back(full);
+      answer.found_px.push_back(
+          {cv::Rect(static_cast<int>(std::lround(b.x * s)), static_cast<int>(std::lround(b.y * s)),
+                    static_cast<int>(std::lround(b.width * s)),
+                    static_cast<int>(std::lround(b.height * s))),
+           f.score});
     }
     {
       std::lock_guard lock(mutex_);

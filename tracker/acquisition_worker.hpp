@@ -20,10 +20,10 @@ class AcquisitionWorker {
 
   struct Answer {
     std::uint64_t frame_sequence = 0;
-    std::vector<cv::Rect> boxes_px;  // faces (score >= 0), full-frame pixels, largest first
-    // Weaker candidates too (score >= kWeakScore): enough to confirm a face
-    // the tracker already follows, never to acquire one.
-    std::vector<cv::Rect> weak_boxes_px;
+    // Full-frame pixels, largest first. Faces have score >= 0; weaker
+    // candidates (score >= kWeakScore) are enough to confirm a face the
+    // tracker already follows, never to acquire one.
+    std::vector<FaceDetector::Scored> found_px;
     double detect_ms = 0;  // the detector's run time, in the worker
   };
 

@@ -328,7 +328,8 @@ class DlibFaceTracker final : public FaceTracker {
   std::optional<Checked> acquire_from(const cv::Mat& gray,
                                       const AcquisitionWorker::Answer& answer) {
     timing_.detect_ms = answer.detect_ms;
-    for (const cv::Rect& box : answer.boxes_px) {
+    for (const auto& [box, score] : answer.found_px) {
+      if (score < 0) continue;
       Checked c = check(gray, timed_fit(gray, box));
       if (c.confidence < settings_.min_confidence) continue;
       from_shape_ = BoxFromShape::calibrate(box, landmark_bounds(c.raw));
@@ -357,13 +358,16 @@ class DlibFaceTracker final : public FaceTracker {
       std::optional<AcquisitionWorker::Answer> answer = take_answer();
       if (!answer) return std::nullopt;  // live: not ready yet
       verifying_ = false;
-      if (answer->boxes_px.empty()) return std::nullopt;
-      const auto on_track = [&](const cv::Rect& d) {
+      const auto is_face = [](const FaceDetector::Scored& f) { return f.score >= 0; };
+      if (std::none_of(answer->found_px.begin(), answer->found_px.end(), is_face))
+        return std::nullopt;
+      const auto on_track = [&](const FaceDetector::Scored& f) {
+        const cv::Rect& d = f.box;
         const cv::Point dc(d.x + d.width / 2, d.y + d.height / 2);
         const cv::Point tc(box_.x + box_.width / 2, box_.y + box_.height / 2);
         return box_.contains(dc) || d.contains(tc);
       };
-      if (std::any_of(answer->weak_boxes_px.begin(), answer->weak_boxes_px.end(), on_track))
+      if (std::any_of(answer->found_px.begin(), answer->found_px.end(), on_track))
         return std::nullopt;
       return answer;
     }
