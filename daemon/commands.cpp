@@ -5,8 +5,10 @@
 
 #include <atomic>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -151,9 +153,34 @@ int run_replay(const ReplayArgs& args) {
   options.mapper = mapper_settings(config.avatar);
   const std::unique_ptr<Preview> preview = open_preview(args.preview, config.output);
   options.frame_tap = preview_tap(preview.get());
-  const PipelineReport report = run_pipeline(std::move(parts.value()), options, control);
+  std::ofstream params_log;
+  TickObserver log_params;
+  if (!args.params_log_path.empty()) {
+    params_log.open(args.params_log_path, std::ios::trunc);
+    if (!params_log) {
+      print_error(args.params_log_path + ": cannot write the parameter log");
+      return kExitFailure;
+    }
+    const double tick_ms = 1000.0 / options.output_fps;
+    log_params = [&](std::uint64_t tick, const avatar::RigParams& params,
+                     const tracker::FaceState& face) {
+      const nlohmann::json line = {
+          {"tick", tick},
+          {"t_ms", std::round(static_cast<double>(tick) * tick_ms * 100.0) / 100.0},
+          {"tracked", face.tracked},
+          {"params", rig_params_json(params)},
+      };
+      params_log << line.dump() << '\n';
+    };
+  }
+  const PipelineReport report =
+      run_pipeline(std::move(parts.value()), options, control, log_params);
   log_report(report);
   log_preview(preview.get());
+  if (params_log.is_open() && !params_log.flush()) {
+    print_error(args.params_log_path + ": writing the parameter log failed");
+    return kExitFailure;
+  }
   if (report.source_error) {
     print_error(report.source_error->message);
     return kExitFailure;

@@ -29,6 +29,9 @@ struct ReplayArgs {
   int height_px = 480;
   std::string config_path;  // optional: tracker/avatar settings from a file
   bool preview = false;     // a window showing the avatar, when there is a display
+  // Optional: one JSON line per rendered frame, the rig parameters drawn
+  // (`{"tick":N,"t_ms":...,"tracked":bool,"params":{...}}`).
+  std::string params_log_path;
 };
 int run_replay(const ReplayArgs& args);
 

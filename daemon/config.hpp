@@ -32,8 +32,10 @@ struct OutputConfig {
   int width_px = 640;
   int height_px = 480;
   int fps = 30;
-  std::vector<std::string> targets;  // output URLs (see io::parse_output_url)
-  std::string sdp_path;              // required when a target is rtp://
+  // Output URLs (see io::parse_output_url); the default is the virtual
+  // camera config/toonface.toml documents.
+  std::vector<std::string> targets = {"v4l2:/dev/video10"};
+  std::string sdp_path;  // required when a target is rtp://
   int bitrate_kbps = 2000;
   std::string v4l2_format = "yuyv";  // "yuyv" or "i420"
 };

@@ -61,4 +61,26 @@ nlohmann::json frame_json(const tracker::FaceState& state) {
   return line;
 }
 
+nlohmann::json rig_params_json(const avatar::RigParams& params) {
+  // Three decimals: a frame drawn again from the log differs from the
+  // original by less than a pixel's rounding.
+  nlohmann::json out = {
+      {"yaw", round3(params.yaw_deg)},
+      {"pitch", round3(params.pitch_deg)},
+      {"roll", round3(params.roll_deg)},
+      {"eye_open_left", round3(params.eye_open_left)},
+      {"eye_open_right", round3(params.eye_open_right)},
+      {"brow_left", round3(params.brow_left)},
+      {"brow_right", round3(params.brow_right)},
+      {"mouth_open", round3(params.mouth_open)},
+      {"mouth_wide", round3(params.mouth_wide)},
+      {"smile", round3(params.smile)},
+      {"gaze_x", round3(params.gaze_x)},
+      {"gaze_y", round3(params.gaze_y)},
+      {"breath", round3(params.breath)},
+  };
+  for (const auto& [name, value] : params.extra) out[name] = round3(value);
+  return out;
+}
+
 }  // namespace toonface::daemon

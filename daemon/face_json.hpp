@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "avatar/rig_params.hpp"
 #include "tracker/face.hpp"
 
 namespace toonface::daemon {
@@ -12,5 +13,9 @@ nlohmann::json face_json(const tracker::Face& face);
 
 // {"frame":N, "t_ms":..., "tracked":bool, plus face_json's fields when tracked}
 nlohmann::json frame_json(const tracker::FaceState& state);
+
+// The rig parameters drawn, by the names `toonface render -p NAME=VALUE`
+// takes (angles in degrees), so a logged frame can be drawn again.
+nlohmann::json rig_params_json(const avatar::RigParams& params);
 
 }  // namespace toonface::daemon

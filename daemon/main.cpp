@@ -58,6 +58,8 @@ int main(int argc, char** argv) {
   replay_cmd->add_option("--fps", replay.fps, "Output frame rate")->check(CLI::Range(1, 120));
   replay_cmd->add_option("--size", replay_size, "Output size WxH")->check(size_validator);
   replay_cmd->add_option("--config", replay.config_path, "Tracker/avatar settings from a config");
+  replay_cmd->add_option("--params-log", replay.params_log_path,
+                         "Write the rig parameters of each rendered frame, one JSON line each");
   replay_cmd->add_flag("--preview", replay.preview,
                        "Show the avatar in a window (skipped, with a warning, without a display)");
 

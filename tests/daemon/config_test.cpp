@@ -49,6 +49,19 @@ TEST(Config, ShippedDefaultConfigIsValid) {
   EXPECT_EQ(av.expression_beta, defaults.expression_beta);
 }
 
+// The shipped file's values are the defaults: a file that leaves out
+// [output] writes to the virtual camera it documents, and a replay --config
+// holding only [avatar] settings is valid.
+TEST(Config, LeftOutKeysTakeTheShippedFilesValues) {
+  auto shipped = load_config(std::string(TOONFACE_SOURCE_DIR) + "/config/toonface.toml");
+  ASSERT_TRUE(shipped.ok()) << shipped.error().message;
+  auto sparse = parse_config("[avatar]\ncalibrate_s = 0.0\n", "sparse.toml", "/tmp");
+  ASSERT_TRUE(sparse.ok()) << sparse.error().message;
+  EXPECT_EQ(sparse.value().config.output.targets, shipped.value().config.output.targets);
+  EXPECT_EQ(sparse.value().config.input.source, shipped.value().config.input.source);
+  EXPECT_EQ(sparse.value().config.avatar.calibrate_s, 0.0);
+}
+
 // [avatar] with its map: what the file says reaches the mapper and changes
 // what the rig shows.
 TEST(Config, AvatarMapSmoothingAndTimesReachTheMapper) {

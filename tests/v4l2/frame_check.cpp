@@ -9,11 +9,15 @@
 // --stream-to) and converts them here (BT.601, limited range, as ffmpeg).
 //
 // Yaw mode (the whole-path test): does the avatar's yaw follow the face's?
-//   v4l2_frame_check --size WxH --yaw-ref -20=R.png --yaw-ref 0=R0.png ...
+//   v4l2_frame_check --size WxH --yaw-ref 1:-20=R.png --yaw-ref 1:0=R0.png ...
 //                    --segment -14=F1.rgb --segment 1=F2.rgb ... --min-frames 10
 // Each --segment is what a reader got while the camera showed a face of the
-// given (known) yaw; each frame's avatar yaw is that of the nearest
-// --yaw-ref render (the avatar drawn by `toonface render -p yaw=Y`). The
+// given (known) yaw; each frame's avatar yaw is that of the nearest of its
+// --yaw-ref renders: "N:YAW=PNG" belongs to segment N (1-based), a plain
+// "YAW=PNG" to every segment that has none of its own. Segment N's renders
+// are the avatar toonface draws for that face with only the yaw changed
+// (`toonface render -p ... -p yaw=Y`): its pitch, roll and expression change
+// the picture more than a few degrees of yaw do. The
 // check is the replay test's (Pearson correlation of our yaw with the
 // known yaw, >= 0.8; tests/integration/replay_test.cpp), over every frame
 // received, plus what few frames under emulation can still show: the
@@ -84,14 +88,29 @@ cv::Mat small_rgb(const cv::Mat& rgb) {
   return out;
 }
 
+using YawRefs = std::vector<std::pair<double, cv::Mat>>;
+
 int yaw_mode(const std::vector<std::string>& ref_args, const std::vector<std::string>& segment_args,
              int width, int height, int min_frames, double min_span) {
-  std::vector<std::pair<double, cv::Mat>> refs;
+  YawRefs shared_refs;
+  std::vector<YawRefs> segment_refs(segment_args.size());
   for (const auto& arg : ref_args) {
+    YawRefs* into = &shared_refs;
+    std::string assignment = arg;
+    if (const auto colon = arg.find(':'); colon != std::string::npos) {
+      const int segment = std::atoi(arg.substr(0, colon).c_str());
+      if (segment < 1 || segment > static_cast<int>(segment_args.size())) {
+        std::cerr << "frame_check: --yaw-ref " << arg << ": no segment " << arg.substr(0, colon)
+                  << "\n";
+        return 2;
+      }
+      into = &segment_refs[static_cast<std::size_t>(segment - 1)];
+      assignment = arg.substr(colon + 1);
+    }
     double yaw = 0;
     std::string path;
-    if (!split_assignment(arg, yaw, path)) {
-      std::cerr << "frame_check: bad --yaw-ref " << arg << " (want YAW=FILE.png)\n";
+    if (!split_assignment(assignment, yaw, path)) {
+      std::cerr << "frame_check: bad --yaw-ref " << arg << " (want [N:]YAW=FILE.png)\n";
       return 2;
     }
     cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
@@ -101,18 +120,23 @@ int yaw_mode(const std::vector<std::string>& ref_args, const std::vector<std::st
     }
     cv::Mat rgb;
     cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-    refs.emplace_back(yaw, small_rgb(rgb));
+    into->emplace_back(yaw, small_rgb(rgb));
   }
-  if (refs.size() < 3) {
-    std::cerr << "frame_check: yaw mode needs at least 3 --yaw-ref renders\n";
-    return 2;
+  for (auto& refs : segment_refs) {
+    if (refs.empty()) refs = shared_refs;
+    if (refs.size() < 3) {
+      std::cerr << "frame_check: yaw mode needs at least 3 --yaw-ref renders a segment\n";
+      return 2;
+    }
   }
   const std::size_t frame_bytes = static_cast<std::size_t>(width) * height * 3;
   std::vector<double> face_yaw, avatar_yaw;
   std::vector<std::pair<double, double>> medians;  // (face yaw, median avatar yaw)
   bool enough = true;
   std::string per_segment;
-  for (const auto& arg : segment_args) {
+  for (std::size_t segment = 0; segment < segment_args.size(); ++segment) {
+    const std::string& arg = segment_args[segment];
+    const YawRefs& refs = segment_refs[segment];
     double yaw = 0;
     std::string path;
     if (!split_assignment(arg, yaw, path)) {
@@ -176,7 +200,8 @@ int main(int argc, char** argv) {
   std::string pixfmt = "rgb24";
   app.add_option("--pixfmt", pixfmt, "--frames format: rgb24, yuyv422 or yuv420p")
       ->check(CLI::IsMember({"rgb24", "yuyv422", "yuv420p"}));
-  app.add_option("--yaw-ref", yaw_refs, "Yaw mode: YAW=PNG, the avatar rendered at that yaw");
+  app.add_option("--yaw-ref", yaw_refs,
+                 "Yaw mode: [N:]YAW=PNG, the avatar (of segment N) rendered at that yaw");
   app.add_option("--segment", segments, "Yaw mode: FACE_YAW=FRAMES.rgb, read while showing it");
   app.add_option("--min-span", min_span, "Yaw mode: smallest span of the avatar's yaw, degrees");
   CLI11_PARSE(app, argc, argv);

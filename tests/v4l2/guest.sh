@@ -533,10 +533,13 @@ test_face() {
     return
   }
   wait_writer "$excl"
-  local yaw_refs=()
-  for file in "$TF_REFS"/ref-yaw-*.png; do
-    yaw=${file##*/ref-yaw-}
-    yaw_refs+=(--yaw-ref "${yaw%.png}=$file")
+  # ref-N-yaw-Y.png: pose N's avatar drawn at yaw Y (run-qemu.sh).
+  local yaw_refs=() pose
+  for file in "$TF_REFS"/ref-[0-9]-yaw-*.png; do
+    pose=${file##*/ref-}
+    pose=${pose%%-*}
+    yaw=${file##*-yaw-}
+    yaw_refs+=(--yaw-ref "$pose:${yaw%.png}=$file")
   done
   while read -r yaw file; do
     n=$((n + 1))

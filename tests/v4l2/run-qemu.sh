@@ -64,25 +64,46 @@ done
 # YUYV 720x480 for vivid's S-Video output, with the yaw the CLM reference
 # gives them (frames 37, 2 and 47 of video14_pose.txt: about -14, +1 and
 # +10 deg, where our estimator agrees within 2 deg: -13, +1, +9; on frame
-# 22, CLM's +10, ours says +1), and the avatar rendered at yaws -30..30 to tell which yaw a
-# frame read from the virtual camera shows. Made here at native speed.
-# face-poses.txt: "YAW FILE" a line.
-rm -f "$refs/face-poses.txt"
+# 22, CLM's +10, ours says +1). For each, the avatar toonface draws for that
+# face: the frame held for 3 s is replayed here (native speed) with
+# --params-log, and the rig parameters of its last frame are drawn again
+# with only the yaw swept over -30..30 (ref-N-yaw-Y.png). A reader's frame
+# shows the yaw of the nearest of those. One set of neutral renders for all
+# poses does not work: frame 47's face is also pitched +14 and rolled -17,
+# which matched the neutral render at yaw -25 better than any other.
+# face-poses.txt: "YAW FILE" a line, in the order of the refs' N.
+rm -f "$refs/face-poses.txt" "$refs"/ref-yaw-*.png "$refs"/ref-[0-9]-yaw-*.png
 if [[ " $tests " == *" all "* || " $tests " == *" face "* ]] &&
   [ -f "$data/video/webcam/video14.wmv" ] && [ -f "$data/video/webcam/clm_reference/video14_pose.txt" ]; then
   : >"$refs/face-poses.txt.new"
+  printf '[output]\ntargets = ["unused.mkv"]\n[avatar]\ncalibrate_s = 0.0\n' >"$refs/face.toml"
+  n=0
   for frame in 37 2 47; do
+    n=$((n + 1))
     yaw=$(awk -v f="$frame" '$1 == f {printf "%.0f", $8 * 180 / 3.14159265}' \
       "$data/video/webcam/clm_reference/video14_pose.txt")
     ffmpeg -nostdin -loglevel error -y -i "$data/video/webcam/video14.wmv" \
       -vf "select=eq(n\\,$((frame - 1))),scale=720:480" -frames:v 1 -pix_fmt yuyv422 \
       -f rawvideo "$refs/face-$frame.yuyv" || die "cannot take frame $frame of video14.wmv"
+    ffmpeg -nostdin -loglevel error -y -stream_loop 14 -f rawvideo -pix_fmt yuyv422 -s 720x480 \
+      -r 5 -i "$refs/face-$frame.yuyv" -c:v ffv1 -pix_fmt yuv422p "$refs/face-$frame.mkv" ||
+      die "cannot make the held clip of frame $frame"
+    "$build/daemon/toonface" replay "$refs/face-$frame.mkv" -o "$refs/face-$frame-avatar.mkv" \
+      --config "$refs/face.toml" --params-log "$refs/face-$frame.params" >/dev/null 2>&1 ||
+      die "toonface replay of frame $frame failed"
+    # The last frame's parameters as "-p NAME=VALUE" words, the yaw left out.
+    mapfile -t params < <(tail -n1 "$refs/face-$frame.params" |
+      grep -o '"params":{[^}]*}' | sed 's/"params":{//; s/}$//' | tr ',' '\n' |
+      sed 's/"//g; s/:/=/' | grep -v '^yaw=')
+    [ ${#params[@]} -ge 10 ] || die "no rig parameters logged for frame $frame"
+    for ref_yaw in -30 -25 -20 -15 -10 -5 0 5 10 15 20 25 30; do
+      "$build/daemon/toonface" render --size 640x480 "${params[@]/#/-p}" -p "yaw=$ref_yaw" \
+        --out "$refs/ref-$n-yaw-$ref_yaw.png" >/dev/null 2>&1 ||
+        die "toonface render of frame $frame at yaw $ref_yaw failed"
+    done
     echo "$yaw $refs/face-$frame.yuyv" >>"$refs/face-poses.txt.new"
-  done
-  for yaw in -30 -25 -20 -15 -10 -5 0 5 10 15 20 25 30; do
-    [ -f "$refs/ref-yaw-$yaw.png" ] ||
-      "$build/daemon/toonface" render --size 640x480 -p "yaw=$yaw" --out "$refs/ref-yaw-$yaw.png" \
-        >/dev/null 2>&1 || die "toonface render yaw=$yaw failed"
+    echo "v4l2 rig: face $n (video14 frame $frame, CLM yaw $yaw): avatar drawn natively with" \
+      "$(tail -n1 "$refs/face-$frame.params" | grep -o '"yaw":[-0-9.]*' | head -n1)"
   done
   mv "$refs/face-poses.txt.new" "$refs/face-poses.txt"
 fi
