@@ -256,6 +256,26 @@ int run_daemon(const RunArgs& args) {
       reload);
   // One window for the daemon's life, across pipeline restarts on reload.
   const std::unique_ptr<Preview> preview = open_preview(args.preview, config.output);
+  std::ofstream track_log;
+  if (!args.track_log_path.empty()) {
+    track_log.open(args.track_log_path, std::ios::trunc);
+    if (!track_log) {
+      print_error(args.track_log_path + ": cannot write the track log");
+      return kExitFailure;
+    }
+  }
+  bool track_log_failed = false;  // track thread only
+  auto log_state = [&](const tracker::FaceState& state) {
+    if (track_log_failed) return;
+    // Flushed per line: the daemon is usually stopped by a signal, and a
+    // line is ~3 KB at the camera's rate, far below what a disk takes.
+    track_log << frame_json(state).dump() << std::endl;
+    if (!track_log) {
+      spdlog::error("{}: writing the track log failed; not writing it any more",
+                    args.track_log_path);
+      track_log_failed = true;
+    }
+  };
 
   for (;;) {
     auto parts = assemble_pipeline(config, config.input.realtime);
@@ -270,6 +290,7 @@ int run_daemon(const RunArgs& args) {
     options.reopen_interval_ms = config.input.reopen_interval_ms;
     options.mapper = mapper_settings(config.avatar);
     options.frame_tap = preview_tap(preview.get());
+    if (track_log.is_open()) options.state_tap = log_state;
     sd_notify(0, "READY=1");
     spdlog::info("running");
     const PipelineReport report = run_pipeline(std::move(parts.value()), options, control);

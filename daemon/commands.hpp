@@ -16,6 +16,9 @@ inline constexpr int kExitUsage = 2;
 struct RunArgs {
   std::string config_path;
   bool preview = false;  // a window showing the avatar, when there is a display
+  // Optional: the tracking JSON (README, "Tracking JSON") of every analysed
+  // camera frame, one line each, for finding out what the tracker saw.
+  std::string track_log_path;
 };
 int run_daemon(const RunArgs& args);
 

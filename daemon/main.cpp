@@ -42,6 +42,8 @@ int main(int argc, char** argv) {
   auto* run_cmd = app.add_subcommand("run", "Run the daemon in the foreground (systemd runs this)");
   run_cmd->add_option("--config", run.config_path, "Config file")
       ->default_val("/etc/toonface/toonface.toml");
+  run_cmd->add_option("--track-log", run.track_log_path,
+                      "Write the tracking JSON of every analysed frame, one line each");
   run_cmd->add_flag("--preview", run.preview,
                     "Show the avatar in a window (skipped, with a warning, without a display)");
 

@@ -122,7 +122,8 @@ struct TrackResult {
 };
 
 void track_loop(tracker::FaceTracker& face_tracker, LatestSlot<io::Frame>& frames,
-                LatestSlot<tracker::FaceState>& states, TrackResult& result) {
+                LatestSlot<tracker::FaceState>& states, TrackResult& result,
+                const std::function<void(const tracker::FaceState&)>& state_tap) {
   cv::Mat gray;
   while (auto frame = frames.take()) {
     tracker::FaceState state;
@@ -137,6 +138,7 @@ void track_loop(tracker::FaceTracker& face_tracker, LatestSlot<io::Frame>& frame
     if (state.tracked) ++result.tracked;
     // The frame's buffer goes back to the pool here, before we publish.
     frame.reset();
+    if (state_tap) state_tap(state);
     states.publish(state);
   }
   states.close();
@@ -179,7 +181,8 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
   std::jthread capture_thread([&] {
     capture_loop(std::move(parts.source), parts.reopen, options, control, frames, end, capture);
   });
-  std::jthread track_thread([&] { track_loop(*parts.tracker, frames, states, track); });
+  std::jthread track_thread(
+      [&] { track_loop(*parts.tracker, frames, states, track, options.state_tap); });
 
   avatar::Mapper mapper(options.mapper);
   const double period_s = 1.0 / options.output_fps;

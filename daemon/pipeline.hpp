@@ -63,6 +63,10 @@ struct PipelineOptions {
   // (the --preview window). Must return quickly and never wait: the view is
   // valid only during the call.
   std::function<void(const ImageView&)> frame_tap;
+  // Called on the track thread with every analysed frame's state, before
+  // the render loop sees it (run --track-log). Must return quickly and not
+  // throw: it runs between two camera frames.
+  std::function<void(const tracker::FaceState&)> state_tap;
 };
 
 // Shared between the render loop and whoever steers it (signal handling).

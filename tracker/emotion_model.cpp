@@ -2,10 +2,16 @@
 
 #include <algorithm>
 
+#include "tracker/expression_features.hpp"
+
 namespace toonface::tracker {
 
 EmotionModel::EmotionModel(SvmFile file, EmotionFitInfo fit)
-    : file_(std::move(file)), fit_(std::move(fit)) {
+    : file_(std::move(file)),
+      predictor_(file_.svm.is_linear()
+                     ? file_.svm.collapsed_linear(feature_count(emotion_feature_layout()))
+                     : file_.svm),
+      fit_(std::move(fit)) {
   TOONFACE_CHECK(file_.svm.class_count() == kEmotionCount && file_.svm.has_probability(),
                  "emotion model needs six classes and a probability model");
 }
@@ -51,8 +57,8 @@ Status EmotionModel::save(const std::string& path) const {
 }
 
 Emotions EmotionModel::probabilities(const std::vector<float>& features) const {
-  const std::vector<double> p = file_.svm.probabilities(file_.scaling.apply(features));
-  const std::vector<int> labels = file_.svm.labels();
+  const std::vector<double> p = predictor_.probabilities(file_.scaling.apply(features));
+  const std::vector<int> labels = predictor_.labels();
   Emotions out;
   for (size_t i = 0; i < p.size(); ++i) out.p[static_cast<size_t>(labels[i])] = p[i];
   return out;

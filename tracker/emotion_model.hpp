@@ -41,7 +41,12 @@ class EmotionModel {
   const EmotionFitInfo& fit() const { return fit_; }
 
  private:
-  SvmFile file_;
+  SvmFile file_;  // as loaded or trained, what save() writes
+  // What predicts: file_'s model, collapsed to one weight vector per class
+  // pair when linear (SvmModel::collapsed_linear; 339 support vectors became
+  // 15 in the shipped model, the same probabilities at a twentieth of the
+  // cost).
+  SvmModel predictor_;
   EmotionFitInfo fit_;
 };
 

@@ -53,6 +53,12 @@ constexpr std::array<int, kLandmarkCount> kMirroredPoint = {
 constexpr double kMaxBoxDrift = 0.3;
 // How often the detector checks that a track is still on a face (verify()).
 constexpr std::int64_t kVerifyIntervalUs = 1'000'000;
+// verify(): a fit in the detector's box further than this from the track's
+// (mean point distance / outer-eye-corner distance) re-anchors the track.
+// Two fits of one face from different boxes differ by a few percent; the
+// track stuck on a video14 still after a field-mixed frame (yaw -0.2, roll
+// +11 where a fresh fit gives +10.4, -16.7) differs by far more.
+constexpr double kReanchorDistance = 0.10;
 
 cv::Rect2d landmark_bounds(const Landmarks& landmarks) {
   float x0 = landmarks.points_px[0].x, x1 = x0, y0 = landmarks.points_px[0].y, y1 = y0;
@@ -206,10 +212,12 @@ class DlibFaceTracker final : public FaceTracker {
     }
     previous_pyramid_ = std::move(pyramid);
     if (fit) {
-      if (std::optional<AcquisitionWorker::Answer> elsewhere =
-              verify(small, small_scale, capture_time_us, frame_sequence)) {
+      Verdict verdict = verify(gray, small, small_scale, capture_time_us, frame_sequence, *fit);
+      if (verdict.elsewhere) {
         lose();
-        fit = acquire_from(gray, *elsewhere);
+        fit = acquire_from(gray, *verdict.elsewhere);
+      } else if (verdict.reanchored) {
+        fit = std::move(verdict.reanchored);
       }
     }
     if (!fit) fit = acquire(gray, small, small_scale, frame_sequence);
@@ -341,43 +349,88 @@ class DlibFaceTracker final : public FaceTracker {
     return std::nullopt;
   }
 
+  // What verify() found: nothing to do, a face elsewhere to acquire (the
+  // track is off every face), or a fit that replaces the track's.
+  struct Verdict {
+    std::optional<AcquisitionWorker::Answer> elsewhere;
+    std::optional<Checked> reanchored;
+  };
+
   // While tracking, once a second, the worker looks at a frame again (off
   // the frame loop, like acquisition). A fit in a box that is not on the
   // face any more (after a cut, or a head move too fast for the flow) still
   // looks like a face to the shape model, and the box never moves back:
   // on three held stills of video14 the track stayed where the first one
-  // had the face, 110 px off the second one, at confidence 1. So when the
-  // detector finds faces, but nothing at all where the track is (not even
-  // a weak candidate), the track is dropped and the largest face acquired.
-  // A face the detector cannot see (turned away) is kept: it is dropped only
-  // for a face found elsewhere. Returns that answer when the track must go.
-  std::optional<AcquisitionWorker::Answer> verify(const cv::Mat& small, double small_scale,
-                                                  std::int64_t capture_time_us,
-                                                  std::uint64_t frame_sequence) {
+  // had the face, 110 px off the second one, at confidence 1. So:
+  // - faces found, but nothing at all where the track is (not even a weak
+  //   candidate): the track is dropped and the largest face acquired;
+  // - a face found where the track is: it is fitted in the detector's box
+  //   (moved as the track moved since the frame the worker saw) and, when
+  //   that fit and the track's disagree by more than kReanchorDistance, it
+  //   replaces the track's: a fit can also stick in the wrong shape on the
+  //   right face (after a frame that mixes two images, as an interlaced
+  //   camera gives at a cut), and the box from it then never frees it;
+  // - a face the detector cannot see (turned away) is kept.
+  Verdict verify(const cv::Mat& gray, const cv::Mat& small, double small_scale,
+                 std::int64_t capture_time_us, std::uint64_t frame_sequence,
+                 const Checked& tracked) {
     if (verifying_) {
       std::optional<AcquisitionWorker::Answer> answer = take_answer();
-      if (!answer) return std::nullopt;  // live: not ready yet
+      if (!answer) return {};  // live: not ready yet
       verifying_ = false;
       const auto is_face = [](const FaceDetector::Scored& f) { return f.score >= 0; };
-      if (std::none_of(answer->found_px.begin(), answer->found_px.end(), is_face))
-        return std::nullopt;
+      if (std::none_of(answer->found_px.begin(), answer->found_px.end(), is_face)) return {};
+      // Judged against the box the track had on the frame the worker saw.
+      const cv::Rect then = verified_box_;
       const auto on_track = [&](const FaceDetector::Scored& f) {
         const cv::Rect& d = f.box;
         const cv::Point dc(d.x + d.width / 2, d.y + d.height / 2);
-        const cv::Point tc(box_.x + box_.width / 2, box_.y + box_.height / 2);
-        return box_.contains(dc) || d.contains(tc);
+        const cv::Point tc(then.x + then.width / 2, then.y + then.height / 2);
+        return then.contains(dc) || d.contains(tc);
       };
-      if (std::any_of(answer->found_px.begin(), answer->found_px.end(), on_track))
-        return std::nullopt;
-      return answer;
+      const auto here = std::find_if(answer->found_px.begin(), answer->found_px.end(),
+                                     [&](const auto& f) { return is_face(f) && on_track(f); });
+      if (here != answer->found_px.end()) return {{}, reanchor(gray, here->box, then, tracked)};
+      if (std::any_of(answer->found_px.begin(), answer->found_px.end(), on_track)) return {};
+      return {std::move(answer), {}};
     }
     if (!last_verified_us_) last_verified_us_ = capture_time_us;
-    if (capture_time_us - *last_verified_us_ < kVerifyIntervalUs || worker_.pending())
-      return std::nullopt;
+    if (capture_time_us - *last_verified_us_ < kVerifyIntervalUs || worker_.pending()) return {};
     last_verified_us_ = capture_time_us;
     submit(small, small_scale, frame_sequence);
     verifying_ = true;
-    return std::nullopt;
+    verified_box_ = box_;
+    return {};
+  }
+
+  // The fit in `detected` (a detector box on the frame whose track box was
+  // `then`), moved and scaled as the track's box has since, if it is
+  // confident and far from `tracked`; then the track continues from it.
+  std::optional<Checked> reanchor(const cv::Mat& gray, const cv::Rect& detected,
+                                  const cv::Rect& then, const Checked& tracked) {
+    const double zoom = then.width > 0 ? static_cast<double>(box_.width) / then.width : 1.0;
+    const double cx = detected.x + detected.width / 2.0 + (box_.x + box_.width / 2.0) -
+                      (then.x + then.width / 2.0);
+    const double cy = detected.y + detected.height / 2.0 + (box_.y + box_.height / 2.0) -
+                      (then.y + then.height / 2.0);
+    const double w = detected.width * zoom, h = detected.height * zoom;
+    const cv::Rect box(static_cast<int>(std::lround(cx - w / 2)),
+                       static_cast<int>(std::lround(cy - h / 2)), static_cast<int>(std::lround(w)),
+                       static_cast<int>(std::lround(h)));
+    Checked c = check(gray, timed_fit(gray, box));
+    if (c.confidence < settings_.min_confidence) return std::nullopt;
+    const auto& a = tracked.raw.points_px;
+    const auto& b = c.raw.points_px;
+    const double eyes = cv::norm(a[36] - a[45]);
+    if (eyes <= 0) return std::nullopt;
+    double sum = 0;
+    for (int i = 0; i < kLandmarkCount; ++i)
+      sum += cv::norm(a[static_cast<size_t>(i)] - b[static_cast<size_t>(i)]);
+    if (sum / kLandmarkCount / eyes <= kReanchorDistance) return std::nullopt;
+    from_shape_ = BoxFromShape::calibrate(box, landmark_bounds(c.raw));
+    box_ = box;
+    reset_filters();
+    return c;
   }
 
   // The previous box moved with the face's flow (tracker/face_motion.hpp).
@@ -529,7 +582,8 @@ class DlibFaceTracker final : public FaceTracker {
   cv::Rect box_;
   std::optional<std::int64_t> last_verified_us_;  // the track's last check by the detector
   bool verifying_ = false;                        // that check's answer is awaited
-  FlowPyramid previous_pyramid_;                  // the previous frame's, at small_frame_scale
+  cv::Rect verified_box_;         // the track's box on the frame that check looks at
+  FlowPyramid previous_pyramid_;  // the previous frame's, at small_frame_scale
   BoxFromShape from_shape_;
   std::optional<std::int64_t> last_time_us_;
   std::vector<OneEuroFilter> filters_;

@@ -159,24 +159,61 @@ std::string SvmModel::to_text(int significant_digits) const {
 
 SvmModel SvmModel::collapsed_linear(int dims) const {
   const svm_model* m = raw();
-  TOONFACE_CHECK(m->param.kernel_type == LINEAR && m->nr_class == 2,
-                 "collapsed_linear needs a binary linear model");
-  std::vector<double> w(static_cast<size_t>(dims), 0.0);
-  for (int i = 0; i < m->l; ++i) {
-    for (const svm_node* n = m->SV[i]; n->index != -1; ++n) {
+  TOONFACE_CHECK(m->param.kernel_type == LINEAR && m->param.svm_type == C_SVC,
+                 "collapsed_linear needs a linear C-SVC model");
+  const int k = m->nr_class;
+  std::vector<int> start(static_cast<size_t>(k), 0);
+  for (int c = 1; c < k; ++c) start[c] = start[c - 1] + m->nSV[c - 1];
+  // One-vs-one: pair (i, j)'s decision value is w_ij . x - rho_ij with
+  // w_ij = sum over class i's vectors of coef[j - 1] SV + over class j's of
+  // coef[i] SV. Each w_ij becomes one support vector of class i whose only
+  // nonzero coefficient is pair (i, j)'s, so libsvm's own prediction (and
+  // its pairwise probability coupling) gives the same values.
+  auto add = [&](std::vector<double>& w, int vector, int coef_row) {
+    for (const svm_node* n = m->SV[vector]; n->index != -1; ++n) {
       if (n->index >= 1 && n->index <= dims)
-        w[static_cast<size_t>(n->index - 1)] += m->sv_coef[0][i] * n->value;
+        w[static_cast<size_t>(n->index - 1)] += m->sv_coef[coef_row][vector] * n->value;
+    }
+  };
+  std::ostringstream vectors;
+  vectors.precision(17);
+  std::vector<int> per_class(static_cast<size_t>(k), 0);
+  int total = 0;
+  for (int i = 0; i < k; ++i) {
+    for (int j = i + 1; j < k; ++j) {
+      std::vector<double> w(static_cast<size_t>(dims), 0.0);
+      for (int v = start[i]; v < start[i] + m->nSV[i]; ++v) add(w, v, j - 1);
+      for (int v = start[j]; v < start[j] + m->nSV[j]; ++v) add(w, v, i);
+      for (int c = 0; c < k - 1; ++c) vectors << (c == j - 1 ? 1 : 0) << ' ';
+      for (int d = 0; d < dims; ++d) vectors << d + 1 << ':' << w[static_cast<size_t>(d)] << ' ';
+      vectors << '\n';
+      ++per_class[static_cast<size_t>(i)];
+      ++total;
     }
   }
+  const int pairs = k * (k - 1) / 2;
   std::ostringstream text;
   text.precision(17);
-  text << "svm_type c_svc\nkernel_type linear\nnr_class 2\ntotal_sv 1\nrho " << m->rho[0]
-       << "\nlabel " << m->label[0] << ' ' << m->label[1] << "\nnr_sv 1 0\nSV\n1 ";
-  for (int i = 0; i < dims; ++i) text << i + 1 << ':' << w[static_cast<size_t>(i)] << ' ';
-  text << '\n';
+  text << "svm_type c_svc\nkernel_type linear\nnr_class " << k << "\ntotal_sv " << total << "\nrho";
+  for (int p = 0; p < pairs; ++p) text << ' ' << m->rho[p];
+  text << "\nlabel";
+  for (int c = 0; c < k; ++c) text << ' ' << m->label[c];
+  if (m->probA != nullptr && m->probB != nullptr) {
+    text << "\nprobA";
+    for (int p = 0; p < pairs; ++p) text << ' ' << m->probA[p];
+    text << "\nprobB";
+    for (int p = 0; p < pairs; ++p) text << ' ' << m->probB[p];
+  }
+  text << "\nnr_sv";
+  for (int c = 0; c < k; ++c) text << ' ' << per_class[static_cast<size_t>(c)];
+  text << "\nSV\n" << vectors.str();
   Result<SvmModel> collapsed = from_text(text.str(), "collapsed linear model");
   TOONFACE_CHECK(collapsed.ok(), "collapsed linear model does not parse");
   return std::move(collapsed).value();
+}
+
+bool SvmModel::is_linear() const {
+  return raw()->param.kernel_type == LINEAR;
 }
 
 const svm_model* SvmModel::raw() const {

@@ -40,10 +40,13 @@ class SvmModel {
   // noise and the committed files small).
   std::string to_text(int significant_digits = 4) const;
 
-  // Binary linear models only: the same decision function with the weight
-  // vector as its single support vector (w = sum of coef_i SV_i), so
-  // prediction costs one dot product and the file holds one vector.
+  // Linear models only: the same decision functions with one support vector
+  // per class pair, its weight vector (binary: w = sum of coef_i SV_i), so
+  // prediction costs one dot product per pair (6 classes: 15, not one per
+  // support vector) and the file holds that many vectors. Probabilities are
+  // kept. Requires is_linear() and features 1..dims.
   SvmModel collapsed_linear(int dims) const;
+  bool is_linear() const;
 
   int class_count() const;
   // Class labels in libsvm's internal order (the order of decision values).

@@ -184,6 +184,55 @@ TEST(AcquireTrack, AfterACutTheTrackMovesToTheFaceWithinASecondAndAHalf) {
   }
 }
 
+// An interlaced camera at a cut gives one frame whose even rows show the old
+// picture and odd rows the new one. On video14's frames 2 then 47 the fit on
+// that frame stuck in a wrong shape on the right face (yaw -0.2, roll +11
+// where a fresh fit gives +10.4, -16.7), which the shape model and the
+// detector's "is the track on a face" check both accept; the check now
+// re-fits in the detector's box and takes that fit when the two disagree.
+TEST(AcquireTrack, AFieldMixedFrameAtACutDoesNotLeaveTheFitStuck) {
+  TOONFACE_REQUIRE_DATA(video, "video/webcam/video14.wmv");
+  const std::vector<cv::Mat> frames = read_gray_frames(video, nullptr);
+  ASSERT_GT(frames.size(), 47u);
+  // As the V4L2 test feeds them: 720x480, the size vivid's S-Video loop has.
+  cv::Mat before, after;
+  cv::resize(frames[1], before, cv::Size(720, 480));
+  cv::resize(frames[46], after, cv::Size(720, 480));
+  cv::Mat mixed = before.clone();
+  for (int y = 1; y < mixed.rows; y += 2) after.row(y).copyTo(mixed.row(y));
+  const std::vector<Face> truth = testing::still_tracker().find_faces(after, false);
+  ASSERT_EQ(truth.size(), 1u);
+  const auto& t = truth[0].landmarks.points_px;
+  const double eyes = cv::norm(t[36] - t[45]);
+  auto tracker = testing::make_tracker();
+  ASSERT_TRUE(tracker);
+  std::uint64_t k = 0;
+  auto track = [&](const cv::Mat& gray) {
+    const FaceState s = tracker->track(gray, static_cast<std::int64_t>(k) * 200'000, k);
+    ++k;
+    return s;
+  };
+  for (int i = 0; i < 9; ++i) track(before);  // acquired on the second frame
+  ASSERT_TRUE(track(before).tracked);
+  track(mixed);
+  constexpr int kHeld = 20, kSettled = 8;  // 4 s and 1.6 s at 5 fps
+  int on_shape = 0;
+  double worst = 0;
+  for (int i = 0; i < kHeld; ++i) {
+    const FaceState s = track(after);
+    if (i < kSettled || !s.tracked) continue;
+    double sum = 0;
+    for (int p = 0; p < kLandmarkCount; ++p)
+      sum +=
+          cv::norm(s.face.landmarks.points_px[static_cast<size_t>(p)] - t[static_cast<size_t>(p)]);
+    const double distance = sum / kLandmarkCount / eyes;
+    worst = std::max(worst, distance);
+    on_shape += distance < 0.05 ? 1 : 0;
+  }
+  EXPECT_EQ(on_shape, kHeld - kSettled)
+      << "worst mean point distance " << worst << " of the eye-corner distance";
+}
+
 // multi_face.avi: a person close to the camera, two standing behind. The CLM
 // reference follows the man at the back for frames 1-387 (data README), so
 // our track, which must stay on the person in front, must be far from the

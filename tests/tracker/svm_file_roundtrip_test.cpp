@@ -10,6 +10,7 @@
 #include "tracker/emotion_model.hpp"
 #include "tracker/expression_features.hpp"
 #include "tracker/smile_model.hpp"
+#include "tracker/svm_model_file.hpp"
 
 namespace toonface::tracker {
 namespace {
@@ -67,6 +68,40 @@ TEST(SvmFileRoundTrip, EmotionModelSavesAndLoadsBackTheSame) {
   const Emotions a = original->probabilities(features), b = loaded->probabilities(features);
   for (int i = 0; i < kEmotionCount; ++i)
     EXPECT_DOUBLE_EQ(a.p[static_cast<size_t>(i)], b.p[static_cast<size_t>(i)]);
+}
+
+// The emotion model predicts with one weight vector per class pair
+// (SvmModel::collapsed_linear): the same decision values, so the same
+// probabilities, as libsvm on the 339 support vectors of the file.
+TEST(SvmCollapse, MulticlassLinearModelGivesTheFullModelsProbabilities) {
+  const auto file =
+      load_svm_file((testing::source_dir() / "models/emotion_svm.json").string(),
+                    kEmotionModelFormat, kEmotionModelVersion, emotion_feature_layout());
+  ASSERT_TRUE(file.ok()) << file.error().message;
+  ASSERT_TRUE(file->svm.is_linear());
+  const int dims = feature_count(emotion_feature_layout());
+  const SvmModel collapsed = file->svm.collapsed_linear(dims);
+  EXPECT_EQ(collapsed.support_vector_count(), kEmotionCount * (kEmotionCount - 1) / 2);
+  EXPECT_GT(file->svm.support_vector_count(), 100);
+  EXPECT_EQ(collapsed.labels(), file->svm.labels());
+  ASSERT_TRUE(collapsed.has_probability());
+  std::mt19937 rng(11);
+  std::normal_distribution<float> value(0.0f, 1.0f);
+  int differing_classes = 0;
+  int previous = -1;
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<float> x(static_cast<size_t>(dims));
+    for (float& v : x) v = value(rng);
+    const std::vector<double> full = file->svm.probabilities(x);
+    const std::vector<double> fast = collapsed.probabilities(x);
+    ASSERT_EQ(full.size(), fast.size());
+    for (size_t i = 0; i < full.size(); ++i) EXPECT_NEAR(full[i], fast[i], 1e-9) << trial;
+    EXPECT_EQ(file->svm.predict(x), collapsed.predict(x));
+    const int predicted = file->svm.predict(x);
+    differing_classes += predicted != previous ? 1 : 0;
+    previous = predicted;
+  }
+  EXPECT_GT(differing_classes, 1) << "random inputs should not all fall in one class";
 }
 
 }  // namespace

@@ -15,6 +15,9 @@ cd /tmp || exit 1
 [ -r /tmp/tf.env ] && . /tmp/tf.env
 
 toonface="$TF_BUILD/daemon/toonface"
+# The model caches run-qemu.sh made natively (read-only here: a toonface
+# that found them stale would parse the models and warn, not fail).
+[ -d "$TF_REFS/cache/toonface" ] && export XDG_CACHE_HOME="$TF_REFS/cache"
 guest_tests="$TF_BUILD/tests/v4l2/v4l2_guest_tests"
 frame_check="$TF_BUILD/tests/v4l2/v4l2_frame_check"
 stall_probe="$TF_BUILD/tests/v4l2/v4l2_stall_probe"
@@ -100,7 +103,9 @@ ${tf_extra_toml:-}
 EOF
   tf_log="/tmp/$name.log"
   # shellcheck disable=SC2086 # TF_GUEST_ENV / tf_extra_env: NAME=VALUE words
-  env ${TF_GUEST_ENV:-} ${tf_extra_env:-} "$toonface" run --config "/tmp/$name.toml" >"$tf_log" 2>&1 &
+  # shellcheck disable=SC2086 # tf_run_args: extra words for `toonface run`
+  env ${TF_GUEST_ENV:-} ${tf_extra_env:-} "$toonface" run --config "/tmp/$name.toml" ${tf_run_args:-} \
+    >"$tf_log" 2>&1 &
   tf_pid=$!
   # How late the guest wakes any sleeper meanwhile (see check_rate).
   probe_pid=""
@@ -440,7 +445,7 @@ compliance_blame() { # PREFIX COMPLIANCE_OUTPUT
 }
 
 # 6. What browsers see: v4l2-ctl --all and v4l2-compliance on the virtual
-# camera while toonface writes to it.
+# camera toonface writes to (held still while the checker runs, see below).
 test_compliance() {
   local format size=640x480
   for format in ${TF_COMPLIANCE_FORMATS:-yuyv i420}; do
@@ -451,6 +456,18 @@ test_compliance() {
     compliance_checks "$format" "$size"
     stop_toonface
   done
+}
+# SIGSTOP toonface and wait until every thread of it is stopped (state T),
+# so none is still inside a write() (at most 2 s).
+hold_toonface() {
+  kill -STOP "$tf_pid" 2>/dev/null || return
+  local state
+  for _ in $(seq 20); do
+    state=$(cat /proc/"$tf_pid"/task/*/stat 2>/dev/null | awk '$3 != "T"' | wc -l)
+    [ "$state" = 0 ] && return
+    sleep 0.1
+  done
+  echo "TFTEST INFO toonface: not every thread stopped within 2 s"
 }
 # With toonface writing FORMAT at SIZE to both loopback devices.
 compliance_checks() { # FORMAT SIZE
@@ -475,7 +492,15 @@ compliance_checks() { # FORMAT SIZE
     label=exclusive
     [ "$dev" = "$shared" ] && label=shared
     wait_writer "$dev" >/dev/null
+    # toonface is held still (SIGSTOP) while v4l2-compliance runs: the
+    # device keeps the format, size and rate toonface set, but no write()
+    # races the checker's REQBUFS. In v4l2loopback 0.12.7 a reader's REQBUFS
+    # with fewer buffers list_del()s the rest from outbufs_list without
+    # locking out the writer, and the next write() (buffer_written ->
+    # list_move_tail) hit "list_del corruption" and a kernel panic here once.
+    hold_toonface
     timeout 60 v4l2-compliance -d "$dev" >/tmp/comp.txt 2>&1
+    kill -CONT "$tf_pid" 2>/dev/null
     summary=$(grep -E '^Total' /tmp/comp.txt | tail -n1)
     echo "TFTEST INFO compliance.$format.$label.v4l2-compliance ${summary:-no summary}"
     # Each failure: the check's "fail: FILE(LINE): what" and its test's
@@ -492,7 +517,7 @@ compliance_checks() { # FORMAT SIZE
 # -> toonface (v4l2:/dev/video0) -> v4l2loopback -> ffmpeg; the avatar's
 # yaw follows the face. run-qemu.sh took three frames of video14.wmv whose
 # yaw the CLM reference gives (face-poses.txt: "YAW FILE", YUYV 720x480)
-# and rendered the avatar at known yaws (ref-yaw-Y.png). Each pose is
+# and drew its avatar at yaws -30..30 (ref-N-yaw-Y.png). Each pose is
 # played (looped) into the output for a while, then ffmpeg reads frames of
 # the avatar; v4l2_frame_check --segment says which yaw each frame shows
 # and whether those follow the faces' (see frame_check.cpp). Under
@@ -502,6 +527,24 @@ compliance_checks() { # FORMAT SIZE
 # frames could not be matched to what the reader got.
 # vivid loops output to capture only S-Video to S-Video with the same
 # standard, size, format and field: NTSC 720x480 YUYV interlaced on both.
+# Tracking JSON lines in, "tracked T/N, median yaw Y pitch P roll R".
+track_summary() {
+  awk '{
+      n++
+      if ($0 !~ /"tracked":true/) next
+      t++
+      for (i = 1; i <= 3; i++) {
+        key = i == 1 ? "yaw" : i == 2 ? "pitch" : "roll"
+        if (match($0, "\"" key "\":-?[0-9.]+")) v[key, t] = substr($0, RSTART + length(key) + 3, RLENGTH - length(key) - 3) + 0
+      }
+    }
+    function median(key,   k, m, a, j, x) {
+      for (k = 1; k <= t; k++) a[k] = v[key, k]
+      for (k = 2; k <= t; k++) { x = a[k]; for (j = k - 1; j >= 1 && a[j] > x; j--) a[j + 1] = a[j]; a[j + 1] = x }
+      return t ? a[int((t + 1) / 2)] : "-"
+    }
+    END { printf "tracked %d/%d, median yaw %s pitch %s roll %s", t, n, median("yaw"), median("pitch"), median("roll") }'
+}
 test_face() {
   local poses="$TF_REFS/face-poses.txt"
   [ -f "$poses" ] || {
@@ -526,8 +569,9 @@ test_face() {
     feeder=$!
   }
   play "$(awk 'NR == 1 {print $2}' "$poses")"
+  local track_log=/tmp/face-track.jsonl
   tf_input_size=720x480 tf_extra_toml=$'[avatar]\ncalibrate_s = 0.0' \
-    start_toonface face "v4l2:$cap" 640x480 yuyv "$excl" || {
+    tf_run_args="--track-log $track_log" start_toonface face "v4l2:$cap" 640x480 yuyv "$excl" || {
     fail face "toonface did not start"
     kill "$feeder" 2>/dev/null
     return
@@ -546,11 +590,14 @@ test_face() {
     [ $n -gt 1 ] && play "$file"
     sleep "${TF_FACE_SETTLE_S:-8}"
     rm -f "/tmp/face-$n.rgb"
+    local first_line
+    first_line=$(($(wc -l <"$track_log") + 1))
     timeout 30 ffmpeg -nostdin -loglevel error -y -f v4l2 -i "$excl" -frames:v 15 \
       -f rawvideo -pix_fmt rgb24 "/tmp/face-$n.rgb" 2>/tmp/face.err ||
       echo "TFTEST INFO face: ffmpeg failed on pose $n: $(tail -n 2 /tmp/face.err | tr '\n' ' ')"
     segments+=(--segment "$yaw=/tmp/face-$n.rgb")
-    echo "TFTEST INFO face: pose $n (face yaw $yaw) read at $(uptime_s) s"
+    echo "TFTEST INFO face: pose $n (face yaw $yaw) read at $(uptime_s) s; the tracker meanwhile:" \
+      "$(tail -n +"$first_line" "$track_log" | track_summary)"
   done <"$poses"
   kill "$feeder" 2>/dev/null
   wait "$feeder" 2>/dev/null

@@ -60,6 +60,16 @@ for size in 640x480 1280x720; do
     die "toonface render --size $size failed"
 done
 
+# toonface's model caches (tracker/model_cache.hpp), made here at native
+# speed in a folder the guest reads (its XDG_CACHE_HOME): decoding dlib's
+# models and writing the caches under emulation made each guest's first
+# toonface start 17-32 s. A cache is keyed by its source's path, size and
+# mtime, which the guest sees unchanged through the shared root.
+rm -rf "$refs/cache"
+XDG_CACHE_HOME="$refs/cache" CACHE_DIRECTORY="" "$build/daemon/toonface" track-image \
+  "$refs/ref-640x480.png" >/dev/null 2>&1 || die "toonface track-image (making the model caches) failed"
+[ -d "$refs/cache/toonface" ] || die "toonface made no model cache in $refs/cache"
+
 # The whole-path test (guest group "face"): three frames of video14.wmv, as
 # YUYV 720x480 for vivid's S-Video output, with the yaw the CLM reference
 # gives them (frames 37, 2 and 47 of video14_pose.txt: about -14, +1 and
