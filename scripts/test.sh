@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds toonface and runs every test:
 #   1. the release build and the whole ctest suite (unit, integration on real
-#      video with real ffmpeg/ffprobe); with TOONFACE_V4L2_TESTS=1 also the
-#      V4L2 suite under qemu (tests/v4l2/);
+#      video with real ffmpeg/ffprobe), then the V4L2 suite under qemu
+#      (tests/v4l2/; TOONFACE_V4L2_TESTS=0 skips it);
 #   2. the pipeline's threads under ThreadSanitizer, and the unit tests of
 #      common/, daemon/io/ and the pipeline under AddressSanitizer + UBSan;
 #   3. clang-format on every C++ file.
@@ -28,12 +28,10 @@ cmake --build build -j"$jobs"
 (cd build && ctest --output-on-failure -j"$jobs" --timeout 600 -LE qemu)
 
 # Real V4L2 devices (vivid, v4l2loopback) in Debian's kernel under qemu
-# (tests/v4l2/): CI's subset (tests/v4l2/CMakeLists.txt) takes 186-225 s on
-# a 2-core machine without KVM, inside the 5 minutes, but stays opt-in
-# until it is stable: its whole-path check (the avatar's yaw follows the
-# face) passed in 4 of 7 guest runs (2 of 5 CI runs); what varies is the
-# live tracker's yaw for a held pose under emulation.
-if [ "${TOONFACE_V4L2_TESTS:-0}" = 1 ]; then
+# (tests/v4l2/): CI's subset (tests/v4l2/CMakeLists.txt), under 4 minutes on
+# a 2-core machine without KVM once the kernel is fetched and v4l2loopback
+# built (tests/v4l2/run-qemu.sh). TOONFACE_V4L2_TESTS=0 skips it.
+if [ "${TOONFACE_V4L2_TESTS:-1}" = 1 ]; then
   echo "== V4L2 under qemu"
   (cd build && ctest --output-on-failure -L qemu)
 fi

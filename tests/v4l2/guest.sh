@@ -325,21 +325,28 @@ test_consumers() {
     fi
     sleep 2
   done
-  # What a reader receives: v4l2-ctl prints its frame rate once a second.
-  # The reader, not toonface, may be what limits it under emulation.
-  # (v4l2-ctl's own fps figures count the buffers v4l2loopback had queued
-  # before it started, so the rate here is frames over the wall time.)
-  local t0 t1
+  # What a reader receives, over the wall time from its first frame (it
+  # prints a "<" as each arrives) to its last. The reader, not toonface,
+  # may be what limits it under emulation. (v4l2-ctl's own fps figures count
+  # the buffers v4l2loopback had queued before it started; its start, 0.5-
+  # 1.5 s under emulation, once made a 150-frame read 23 fps over the whole
+  # run, so it is left out.)
+  local t0 t1 reader
+  : >/tmp/c3.out
   t0=$(uptime_s)
-  if timeout 30 v4l2-ctl -d "$excl" --stream-mmap --stream-count=150 --stream-to=/dev/null \
-    >/tmp/c3.out 2>&1; then
+  timeout 30 v4l2-ctl -d "$excl" --stream-mmap --stream-count=151 --stream-to=/dev/null \
+    >/tmp/c3.out 2>&1 &
+  reader=$!
+  while kill -0 "$reader" 2>/dev/null && ! grep -q '<' /tmp/c3.out; do sleep 0.05; done
+  grep -q '<' /tmp/c3.out && t0=$(uptime_s)
+  if wait "$reader"; then
     t1=$(uptime_s)
     local rate
     rate=$(awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.1f", 150 / (b - a)}')
     if awk -v r="$rate" 'BEGIN {exit !(r >= 25)}'; then
-      pass consumers.reader3_rate "v4l2-ctl got 150 frames in $(awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.2f", b - a}') s: $rate fps (wanted >= 25, its own start included)"
+      pass consumers.reader3_rate "v4l2-ctl got 150 frames after its first in $(awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.2f", b - a}') s: $rate fps (wanted >= 25)"
     else
-      fail consumers.reader3_rate "v4l2-ctl got 150 frames at $rate fps (wanted >= 25)"
+      fail consumers.reader3_rate "v4l2-ctl got 150 frames after its first at $rate fps (wanted >= 25)"
     fi
   else
     fail consumers.reader3_rate "v4l2-ctl failed: $(tail -n 2 /tmp/c3.out | tr '\n' ' ')"
