@@ -37,7 +37,9 @@ toonface_test_folder(daemon toonface_daemon)
 add_dependencies(test_daemon toonface)  # the --preview tests run the binary
 
 # The pipeline's threads with fake stages, built from its own sources so the
-# sanitizer builds (TSan, ASan/UBSan) need not compile dlib or the renderer.
+# sanitizer builds (TSan, ASan/UBSan) need not compile dlib or the renderer:
+# the capture, track and render threads and the live output thread
+# (output_rate_test.cpp).
 toonface_test_folder(pipeline toonface_io opencv_imgproc spdlog::spdlog)
 if(TARGET test_pipeline)
   target_sources(test_pipeline PRIVATE
