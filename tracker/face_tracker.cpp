@@ -408,15 +408,12 @@ class DlibFaceTracker final : public FaceTracker {
   // confident and far from `tracked`; then the track continues from it.
   std::optional<Checked> reanchor(const cv::Mat& gray, const cv::Rect& detected,
                                   const cv::Rect& then, const Checked& tracked) {
+    // The track's motion since `then`: a zoom about its centre, then a shift.
     const double zoom = then.width > 0 ? static_cast<double>(box_.width) / then.width : 1.0;
-    const double cx = detected.x + detected.width / 2.0 + (box_.x + box_.width / 2.0) -
-                      (then.x + then.width / 2.0);
-    const double cy = detected.y + detected.height / 2.0 + (box_.y + box_.height / 2.0) -
-                      (then.y + then.height / 2.0);
-    const double w = detected.width * zoom, h = detected.height * zoom;
-    const cv::Rect box(static_cast<int>(std::lround(cx - w / 2)),
-                       static_cast<int>(std::lround(cy - h / 2)), static_cast<int>(std::lround(w)),
-                       static_cast<int>(std::lround(h)));
+    const cv::Point2d from(then.x + then.width / 2.0, then.y + then.height / 2.0);
+    const cv::Point2d to(box_.x + box_.width / 2.0, box_.y + box_.height / 2.0);
+    const cv::Matx23d motion(zoom, 0, to.x - zoom * from.x, 0, zoom, to.y - zoom * from.y);
+    const cv::Rect box = move_box(detected, motion);
     Checked c = check(gray, timed_fit(gray, box));
     if (c.confidence < settings_.min_confidence) return std::nullopt;
     const auto& a = tracked.raw.points_px;
