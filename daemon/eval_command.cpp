@@ -5,6 +5,7 @@
 #include <sched.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -82,6 +83,40 @@ double nme(const Landmarks& fit, const Landmarks& truth) {
   for (int i = 0; i < tracker::kLandmarkCount; ++i)
     e += cv::norm(fit.points_px[i] - truth.points_px[i]);
   return e / tracker::kLandmarkCount / cv::norm(truth.points_px[36] - truth.points_px[45]);
+}
+// The NME left after the similarity (shift, turn, scale) that best takes the
+// fit onto the truth: the fit's shape error alone, a lower bound for any
+// change that only places the fit better (boxes, detector choice, re-fitting).
+// The mean point distance is convex in the similarity's four numbers, so
+// reweighted least squares (weights 1 / distance) reaches its minimum.
+double nme_after_best_similarity(const Landmarks& fit, const Landmarks& truth) {
+  std::array<double, tracker::kLandmarkCount> w;
+  w.fill(1.0);
+  Landmarks moved = fit;
+  for (int round = 0; round < 50; ++round) {
+    cv::Point2d cf(0, 0), ct(0, 0);
+    double sum_w = 0;
+    for (int i = 0; i < tracker::kLandmarkCount; ++i) {
+      cf += w[i] * cv::Point2d(fit.points_px[i]), ct += w[i] * cv::Point2d(truth.points_px[i]);
+      sum_w += w[i];
+    }
+    cf /= sum_w, ct /= sum_w;
+    double a = 0, b = 0, norm2 = 0;  // a + ib = sum w conj(f) t / sum w |f|^2
+    for (int i = 0; i < tracker::kLandmarkCount; ++i) {
+      const cv::Point2d f = cv::Point2d(fit.points_px[i]) - cf,
+                        t = cv::Point2d(truth.points_px[i]) - ct;
+      a += w[i] * (f.x * t.x + f.y * t.y);
+      b += w[i] * (f.x * t.y - f.y * t.x);
+      norm2 += w[i] * f.dot(f);
+    }
+    a /= norm2, b /= norm2;
+    for (int i = 0; i < tracker::kLandmarkCount; ++i) {
+      const cv::Point2d f = cv::Point2d(fit.points_px[i]) - cf;
+      moved.points_px[i] = cv::Point2f(cv::Point2d(a * f.x - b * f.y, b * f.x + a * f.y) + ct);
+      w[i] = 1.0 / std::max(1e-3, cv::norm(moved.points_px[i] - truth.points_px[i]));
+    }
+  }
+  return nme(moved, truth);
 }
 // The returned face that is the annotated one: its centroid within 20% of
 // the annotation's larger side of the annotation's centroid.
@@ -219,7 +254,7 @@ void still_measures(const std::string& root, int every, const std::string& per_f
       fail(per_face_path + ": cannot write the per-face CSV");
       return;
     }
-    per_face << "set,face,nme_ours,nme_baseline\n";
+    per_face << "set,face,nme_ours,nme_baseline,nme_ours_shape\n";
   }
   const auto cell = [](const Landmarks* m, const Landmarks& truth) {
     return m ? std::to_string(nme(*m, truth)) : std::string();
@@ -227,7 +262,7 @@ void still_measures(const std::string& root, int every, const std::string& per_f
   for (const char* set : {"afw", "menpo"}) {
     const auto images = read_annotated(fs::path(root) / "landmarks" / set, every);
     int found_base = 0, found_ours = 0;
-    std::vector<double> nme_base, nme_ours, nme_ours_on_base;
+    std::vector<double> nme_base, nme_ours, nme_ours_on_base, nme_ours_shape;
     for (const Annotated& a : images) {
       // Plain dlib: HOG upsampled once (as the baseline), predictor.
       std::vector<Landmarks> base;
@@ -238,10 +273,15 @@ void still_measures(const std::string& root, int every, const std::string& per_f
       for (const Face& f : ours->find_faces(a.gray, false)) mine.push_back(f.landmarks);
       const Landmarks* mo = matching(mine, a.truth);
       if (mb) ++found_base, nme_base.push_back(nme(*mb, a.truth));
-      if (mo) ++found_ours, nme_ours.push_back(nme(*mo, a.truth));
+      if (mo) {
+        ++found_ours;
+        nme_ours.push_back(nme(*mo, a.truth));
+        nme_ours_shape.push_back(nme_after_best_similarity(*mo, a.truth));
+      }
       if (mb && mo) nme_ours_on_base.push_back(nme(*mo, a.truth));
       if (per_face)
         per_face << set << ',' << a.name << ',' << cell(mo, a.truth) << ',' << cell(mb, a.truth)
+                 << ',' << (mo ? std::to_string(nme_after_best_similarity(*mo, a.truth)) : "")
                  << '\n';
     }
     const double n = static_cast<double>(images.size());
@@ -256,6 +296,10 @@ void still_measures(const std::string& root, int every, const std::string& per_f
         "  | baseline %.2f%% mean (median %.2f%%)  goal <= 2.5%%\n",
         set, 100 * mean(nme_ours), 100 * median(nme_ours), found_ours, nme_ours_on_base.size(),
         100 * mean(nme_ours_on_base), 100 * mean(nme_base), 100 * median(nme_base));
+    std::printf(
+        "[2] NME %-5s: ours after the similarity that best fits it to the truth (shape error "
+        "alone) %.2f%%\n",
+        set, 100 * mean(nme_ours_shape));
     std::fflush(stdout);
   }
 }
