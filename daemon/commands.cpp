@@ -17,6 +17,7 @@
 #include "avatar/sheet.hpp"
 #include "daemon/assemble.hpp"
 #include "daemon/face_json.hpp"
+#include "daemon/json_lines_log.hpp"
 #include "daemon/logging.hpp"
 #include "daemon/preview.hpp"
 #include "daemon/signals.hpp"
@@ -153,33 +154,37 @@ int run_replay(const ReplayArgs& args) {
   options.mapper = mapper_settings(config.avatar);
   const std::unique_ptr<Preview> preview = open_preview(args.preview, config.output);
   options.frame_tap = preview_tap(preview.get());
-  std::ofstream params_log;
+  std::optional<JsonLinesLog> params_log;
   TickObserver log_params;
   if (!args.params_log_path.empty()) {
-    params_log.open(args.params_log_path, std::ios::trunc);
-    if (!params_log) {
-      print_error(args.params_log_path + ": cannot write the parameter log");
+    auto opened = JsonLinesLog::open(args.params_log_path, "the parameter log",
+                                     JsonLinesLog::Flush::kAtClose);
+    if (!opened.ok()) {
+      print_error(opened.error().message);
       return kExitFailure;
     }
+    params_log = std::move(opened).value();
     const double tick_ms = 1000.0 / options.output_fps;
+    // A failed write is reported by close(), below.
     log_params = [&](std::uint64_t tick, const avatar::RigParams& params,
                      const tracker::FaceState& face) {
-      const nlohmann::json line = {
+      params_log->write({
           {"tick", tick},
           {"t_ms", std::round(static_cast<double>(tick) * tick_ms * 100.0) / 100.0},
           {"tracked", face.tracked},
           {"params", rig_params_json(params)},
-      };
-      params_log << line.dump() << '\n';
+      });
     };
   }
   const PipelineReport report =
       run_pipeline(std::move(parts.value()), options, control, log_params);
   log_report(report);
   log_preview(preview.get());
-  if (params_log.is_open() && !params_log.flush()) {
-    print_error(args.params_log_path + ": writing the parameter log failed");
-    return kExitFailure;
+  if (params_log) {
+    if (const Status closed = params_log->close(); !closed.ok()) {
+      print_error(closed.error().message);
+      return kExitFailure;
+    }
   }
   if (report.source_error) {
     print_error(report.source_error->message);
@@ -256,25 +261,21 @@ int run_daemon(const RunArgs& args) {
       reload);
   // One window for the daemon's life, across pipeline restarts on reload.
   const std::unique_ptr<Preview> preview = open_preview(args.preview, config.output);
-  std::ofstream track_log;
+  std::optional<JsonLinesLog> track_log;
   if (!args.track_log_path.empty()) {
-    track_log.open(args.track_log_path, std::ios::trunc);
-    if (!track_log) {
-      print_error(args.track_log_path + ": cannot write the track log");
+    auto opened =
+        JsonLinesLog::open(args.track_log_path, "the track log", JsonLinesLog::Flush::kEveryLine);
+    if (!opened.ok()) {
+      print_error(opened.error().message);
       return kExitFailure;
     }
+    track_log = std::move(opened).value();
   }
-  bool track_log_failed = false;  // track thread only
+  // On the track thread: a failed write is reported once, and the daemon
+  // goes on without the log.
   auto log_state = [&](const tracker::FaceState& state) {
-    if (track_log_failed) return;
-    // Flushed per line: the daemon is usually stopped by a signal, and a
-    // line is ~3 KB at the camera's rate, far below what a disk takes.
-    track_log << frame_json(state).dump() << std::endl;
-    if (!track_log) {
-      spdlog::error("{}: writing the track log failed; not writing it any more",
-                    args.track_log_path);
-      track_log_failed = true;
-    }
+    if (const auto failed = track_log->write(frame_json(state)))
+      spdlog::error("{}; not writing it any more", failed->message);
   };
 
   for (;;) {
@@ -290,7 +291,7 @@ int run_daemon(const RunArgs& args) {
     options.reopen_interval_ms = config.input.reopen_interval_ms;
     options.mapper = mapper_settings(config.avatar);
     options.frame_tap = preview_tap(preview.get());
-    if (track_log.is_open()) options.state_tap = log_state;
+    if (track_log) options.state_tap = log_state;
     sd_notify(0, "READY=1");
     spdlog::info("running");
     const PipelineReport report = run_pipeline(std::move(parts.value()), options, control);

@@ -1,0 +1,71 @@
+#include "daemon/json_lines_log.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace toonface::daemon {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> lines_of(const fs::path& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
+}
+
+TEST(JsonLinesLog, WritesOneParsableValuePerLineAndTruncates) {
+  const fs::path path = fs::path(::testing::TempDir()) / "json_lines_log_test.jsonl";
+  { std::ofstream(path) << "left over from an earlier run\n"; }
+  for (const auto flush : {JsonLinesLog::Flush::kAtClose, JsonLinesLog::Flush::kEveryLine}) {
+    auto log = JsonLinesLog::open(path.string(), "the test log", flush);
+    ASSERT_TRUE(log.ok()) << log.error().message;
+    EXPECT_FALSE(log->write({{"tick", 0}, {"text", "a\nb"}}));
+    if (flush == JsonLinesLog::Flush::kEveryLine) {
+      EXPECT_EQ(lines_of(path).size(), 1u);
+    }
+    EXPECT_FALSE(log->write({{"tick", 1}}));
+    ASSERT_TRUE(log->close().ok());
+    const auto lines = lines_of(path);
+    ASSERT_EQ(lines.size(), 2u);
+    EXPECT_EQ(nlohmann::json::parse(lines[0])["text"], "a\nb");
+    EXPECT_EQ(nlohmann::json::parse(lines[1])["tick"], 1);
+  }
+}
+
+TEST(JsonLinesLog, AFileThatCannotBeCreatedIsNamed) {
+  const std::string path = ::testing::TempDir() + "/no such folder/log.jsonl";
+  auto log = JsonLinesLog::open(path, "the track log", JsonLinesLog::Flush::kEveryLine);
+  ASSERT_FALSE(log.ok());
+  EXPECT_EQ(log.error().message, path + ": cannot write the track log");
+}
+
+// /dev/full takes the open but fails every write with ENOSPC: a full disk.
+TEST(JsonLinesLog, AFailedWriteIsReportedOnceThenByClose) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this machine";
+  for (const auto flush : {JsonLinesLog::Flush::kAtClose, JsonLinesLog::Flush::kEveryLine}) {
+    auto log = JsonLinesLog::open("/dev/full", "the track log", flush);
+    ASSERT_TRUE(log.ok()) << log.error().message;
+    // Unflushed lines fail when the buffer first goes out: write until then.
+    const nlohmann::json line = {{"pad", std::string(1000, 'x')}};
+    int reported = 0;
+    for (int i = 0; i < 100; ++i) {
+      if (const auto failed = log->write(line)) {
+        ++reported;
+        EXPECT_EQ(failed->message, "/dev/full: writing the track log failed");
+      }
+    }
+    EXPECT_EQ(reported, 1);
+    const Status closed = log->close();
+    ASSERT_FALSE(closed.ok());
+    EXPECT_EQ(closed.error().message, "/dev/full: writing the track log failed");
+  }
+}
+
+}  // namespace
+}  // namespace toonface::daemon
