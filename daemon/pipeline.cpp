@@ -55,9 +55,16 @@ void capture_loop(std::unique_ptr<io::FrameSource> source, const SourceOpener& r
   std::uint64_t no_buffer_before = 0;
 
   while (!control.stop.load()) {
-    Result<std::optional<io::Frame>> read = [&] {
+    Result<std::optional<io::Frame>> read = [&]() -> Result<std::optional<io::Frame>> {
       ScopedTimer timer(&result.decode);
-      return source->read(*pool);
+      // A source reports its failures as errors; anything it throws (an
+      // allocation, a library's own exception) is one too, and never leaves
+      // this thread.
+      try {
+        return source->read(*pool);
+      } catch (const std::exception& e) {
+        return Error{source->info().description + ": " + e.what()};
+      }
     }();
     if (read.ok() && read.value().has_value()) {
       io::Frame frame = std::move(*read.value());
@@ -92,7 +99,13 @@ void capture_loop(std::unique_ptr<io::FrameSource> source, const SourceOpener& r
       } else {
         std::this_thread::sleep_for(std::chrono::milliseconds(options.reopen_interval_ms));
       }
-      auto reopened = reopen();
+      Result<std::unique_ptr<io::FrameSource>> reopened = [&] {
+        try {
+          return reopen();
+        } catch (const std::exception& e) {
+          return Result<std::unique_ptr<io::FrameSource>>(Error{e.what()});
+        }
+      }();
       if (reopened.ok()) {
         source = std::move(reopened.value());
         if (!clean_end) spdlog::info("input back: {}", source->info().description);
@@ -118,6 +131,7 @@ void capture_loop(std::unique_ptr<io::FrameSource> source, const SourceOpener& r
 struct TrackResult {
   std::uint64_t analysed = 0;
   std::uint64_t tracked = 0;
+  std::uint64_t failed = 0;  // frames whose tracking threw
   StageTimes track;
 };
 
@@ -131,8 +145,20 @@ void track_loop(tracker::FaceTracker& face_tracker, LatestSlot<io::Frame>& frame
       ScopedTimer timer(&result.track);
       const cv::Mat bgr(frame->height_px, frame->width_px, CV_8UC3, frame->pixels.data(),
                         static_cast<std::size_t>(frame->stride_bytes));
-      cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
-      state = face_tracker.track(gray, frame->capture_time_us, frame->sequence);
+      // A frame the tracker throws on counts as not tracked, and the next
+      // frame is tracked as usual: the avatar keeps moving, and no
+      // exception leaves this thread. Logged on the first such frame.
+      try {
+        cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+        state = face_tracker.track(gray, frame->capture_time_us, frame->sequence);
+      } catch (const std::exception& e) {
+        if (result.failed++ == 0)
+          spdlog::error("tracker failed on frame {} ({}); such frames count as not tracked",
+                        frame->sequence, e.what());
+        state = tracker::FaceState{};
+        state.capture_time_us = frame->capture_time_us;
+        state.frame_sequence = frame->sequence;
+      }
     }
     ++result.analysed;
     if (state.tracked) ++result.tracked;
@@ -237,6 +263,23 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
       }
     });
   }
+  // Should the render loop throw, the threads are stopped before the
+  // exception leaves and the threads above are joined: closed slots release a
+  // capture or track thread waiting to hand over a frame. (Idempotent: the
+  // normal end below does the same first.)
+  struct StopThreads {
+    PipelineControl& control;
+    OutputWriter& output;
+    LatestSlot<io::Frame>& frames;
+    LatestSlot<tracker::FaceState>& states;
+    ~StopThreads() {
+      control.stop = true;
+      output.close();
+      frames.close();
+      states.close();
+    }
+  } stop_threads{control, output, frames, states};
+
   std::uint64_t ticks_advanced = 1;  // since the previous tick, for the mapper
   for (std::uint64_t tick = 0;; tick += ticks_advanced) {
     const auto tick_time_us = static_cast<std::int64_t>(
@@ -331,6 +374,7 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
   report.source_losses = capture.losses;
   report.frames_analysed = track.analysed;
   report.frames_tracked = track.tracked;
+  report.frames_track_failed = track.failed;
   report.last_capture_time_s = capture.last_capture_time_s;
   report.decode = std::move(capture.decode);
   report.track = std::move(track.track);

@@ -83,6 +83,7 @@ struct PipelineReport {
   std::uint64_t frames_dropped_no_buffer = 0;  // pool exhausted
   std::uint64_t frames_analysed = 0;
   std::uint64_t frames_tracked = 0;
+  std::uint64_t frames_track_failed = 0;  // the tracker threw; counted as not tracked
   std::uint64_t frames_rendered = 0;
   std::uint64_t late_ticks = 0;  // realtime: render ticks skipped because the loop fell behind
   // Frames handed to the sinks: one per rendered frame, or, live with a
@@ -114,7 +115,10 @@ using TickObserver =
 // Runs the pipeline on the calling thread (the render loop) plus a capture
 // and a track thread, until the source ends (keep_alive false) or
 // control.stop is set. Requires parts.source, parts.tracker and
-// parts.renderer; no exception leaves the threads.
+// parts.renderer. No exception leaves the capture and track threads: one
+// from the source is an input error, one from the tracker a frame not
+// tracked. One from the renderer, on the calling thread, stops and joins the
+// threads and propagates.
 PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
                             PipelineControl& control, const TickObserver& observer = {});
 

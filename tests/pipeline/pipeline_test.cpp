@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <stdexcept>
 #include <thread>
 
 namespace toonface::daemon {
@@ -98,6 +99,41 @@ class FakeRenderer : public avatar::Renderer {
   std::string name_ = "fake";
 };
 
+// Throws where a real stage might (an allocation, a library's exception).
+class ThrowingSource : public FakeSource {
+ public:
+  explicit ThrowingSource(int throw_at) : FakeSource(30, 15), throw_at_(throw_at) {}
+  Result<std::optional<io::Frame>> read(io::FramePool& pool) override {
+    if (read_++ == throw_at_) throw std::runtime_error("decoder ran out of memory");
+    return FakeSource::read(pool);
+  }
+
+ private:
+  int throw_at_, read_ = 0;
+};
+class ThrowingTracker : public FakeTracker {
+ public:
+  explicit ThrowingTracker(std::uint64_t throw_on) : FakeTracker(99, 99), throw_on_(throw_on) {}
+  tracker::FaceState track(const cv::Mat& gray, std::int64_t t_us, std::uint64_t seq) override {
+    if (seq == throw_on_) throw std::runtime_error("cv::Exception in the flow");
+    return FakeTracker::track(gray, t_us, seq);
+  }
+
+ private:
+  std::uint64_t throw_on_;
+};
+class ThrowingRenderer : public FakeRenderer {
+ public:
+  explicit ThrowingRenderer(int throw_at) : throw_at_(throw_at) {}
+  ImageView render(const avatar::RigParams& p) override {
+    if (rendered_++ == throw_at_) throw std::runtime_error("renderer broke");
+    return FakeRenderer::render(p);
+  }
+
+ private:
+  int throw_at_, rendered_ = 0;
+};
+
 class RecordingSink : public io::FrameSink {
  public:
   explicit RecordingSink(std::vector<std::int64_t>* pts) : pts_(pts) {}
@@ -184,6 +220,55 @@ TEST(Pipeline, ReplayEndsWithTheSourceError) {
   ASSERT_TRUE(report.source_error.has_value());
   EXPECT_EQ(report.source_error->message, "fake: device gone");
   EXPECT_EQ(report.frames_captured, 10u);
+}
+
+TEST(Pipeline, AThrowingSourceEndsTheReplayWithAnErrorNamingIt) {
+  std::vector<std::int64_t> pts;
+  PipelineControl control;
+  PipelineOptions options;
+  options.pacing = Pacing::kAsFastAsPossible;
+  const auto report = run_pipeline(
+      fake_parts(std::make_unique<ThrowingSource>(10), std::make_unique<FakeTracker>(99, 99), &pts),
+      options, control);
+  ASSERT_TRUE(report.source_error.has_value());
+  EXPECT_EQ(report.source_error->message, "fake: decoder ran out of memory");
+  EXPECT_EQ(report.frames_captured, 10u);
+}
+
+TEST(Pipeline, AFrameTheTrackerThrowsOnIsNotTrackedAndTheNextOnesAre) {
+  std::vector<std::int64_t> pts;
+  std::vector<bool> tracked_by_frame(30);
+  PipelineControl control;
+  PipelineOptions options;
+  options.pacing = Pacing::kAsFastAsPossible;
+  const auto report = run_pipeline(
+      fake_parts(std::make_unique<FakeSource>(30, 15), std::make_unique<ThrowingTracker>(7), &pts),
+      options, control, [&](std::uint64_t, const avatar::RigParams&, const tracker::FaceState& s) {
+        tracked_by_frame[s.frame_sequence] = s.tracked;
+      });
+  EXPECT_EQ(report.frames_analysed, 30u);
+  EXPECT_EQ(report.frames_tracked, 29u);
+  EXPECT_EQ(report.frames_track_failed, 1u);
+  EXPECT_FALSE(tracked_by_frame[7]);
+  EXPECT_TRUE(tracked_by_frame[6]);
+  EXPECT_TRUE(tracked_by_frame[8]);
+  EXPECT_EQ(pts.size(), 60u);  // the output went on to the source's end
+}
+
+// The render loop runs on the caller's thread: its exception reaches the
+// caller, after the capture and track threads have stopped (else joining
+// them hangs: as fast as possible, both wait to hand over their next value).
+TEST(Pipeline, ARendererThatThrowsStopsTheThreadsAndReachesTheCaller) {
+  std::vector<std::int64_t> pts;
+  PipelineControl control;
+  PipelineOptions options;
+  options.pacing = Pacing::kAsFastAsPossible;
+  auto parts = fake_parts(std::make_unique<FakeSource>(1000, 30),
+                          std::make_unique<FakeTracker>(9999, 9999), &pts);
+  parts.renderer = std::make_unique<ThrowingRenderer>(5);
+  EXPECT_THROW(run_pipeline(std::move(parts), options, control), std::runtime_error);
+  EXPECT_TRUE(control.stop.load());
+  EXPECT_EQ(pts.size(), 5u);
 }
 
 TEST(Pipeline, KeepAliveReopensALostSourceAndKeepsRendering) {
