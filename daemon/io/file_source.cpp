@@ -109,16 +109,19 @@ class FileSource final : public FrameSource {
         av_frame_unref(frame_.get());
         continue;
       }
+      // Every frame comes at the size the stream opened with, which the
+      // pools downstream are sized for: a stream that changes size midway
+      // (spliced recordings, a crafted file) is scaled back to it.
       Frame out;
-      out.width_px = frame_->width;
-      out.height_px = frame_->height;
-      out.stride_bytes = frame_->width * 3;
+      out.width_px = info_.width_px;
+      out.height_px = info_.height_px;
+      out.stride_bytes = info_.width_px * 3;
       out.format = PixelFormat::kBgr24;
       out.capture_time_us = time_us;
       out.sequence = sequence;
       TOONFACE_CHECK(lease->size_bytes() >= static_cast<std::size_t>(out.stride_bytes) *
                                                 static_cast<std::size_t>(out.height_px),
-                     "FramePool buffers are smaller than the video's BGR24 frames");
+                     "FramePool buffers are smaller than the video's BGR24 frames (info())");
       out.pixels = std::move(*lease);
       if (Status converted = convert(out); !converted.ok()) return converted.error();
       av_frame_unref(frame_.get());

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -11,6 +12,7 @@
 #include "daemon/io/source.hpp"
 #include "tests/io/io_test_util.hpp"
 #include "tests/support/data_dir.hpp"
+#include "tests/support/process.hpp"
 
 namespace toonface::io {
 namespace {
@@ -123,6 +125,76 @@ TEST(FileSource, OddHeightAvi) {
   const ReadSummary summary = read_all(**source);
   ASSERT_FALSE(summary.error) << *summary.error;
   EXPECT_EQ(summary.frames, 231);
+}
+
+// A stream that changes size midway: two MPEG-TS pieces of video14, at
+// 640x480 then 320x240, joined byte for byte (as a spliced recording is).
+// Its frames come at the size it opened with, the second piece scaled up,
+// with the picture still in place.
+TEST(FileSource, AStreamThatChangesSizeMidwayKeepsItsFirstSize) {
+  TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
+  const auto dir = std::filesystem::path(::testing::TempDir()) / "size_change";
+  std::filesystem::create_directories(dir);
+  const auto piece = [&](const char* name, const char* start_s, const char* size) {
+    const auto r = toonface::testing::run(
+        "ffmpeg -nostdin -hide_banner -loglevel error -y -ss " + std::string(start_s) + " -i " +
+            toonface::testing::shell_quote(clip) + " -t 1 -an -vf scale=" + size +
+            " -c:v mpeg2video -q:v 2 " + toonface::testing::shell_quote((dir / name).string()),
+        dir, name);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  };
+  piece("big.ts", "0", "640:480");
+  piece("small.ts", "1", "320:240");
+  {
+    std::ofstream joined(dir / "joined.ts", std::ios::binary);
+    joined << toonface::testing::read_file(dir / "big.ts")
+           << toonface::testing::read_file(dir / "small.ts");
+  }
+  // The second piece on its own, at its own size: the reference.
+  std::vector<std::vector<std::uint8_t>> reference;
+  {
+    auto small = open_file_source((dir / "small.ts").string(), {});
+    ASSERT_TRUE(small.ok()) << small.error().message;
+    ASSERT_EQ((*small)->info().width_px, 320);
+    FramePool small_pool(2, 320 * 240 * 3);
+    while (true) {
+      auto ref = (*small)->read(small_pool);
+      ASSERT_TRUE(ref.ok()) << ref.error().message;
+      if (!ref.value()) break;
+      ASSERT_EQ(ref.value()->stride_bytes, 320 * 3);
+      const std::uint8_t* p = ref.value()->pixels.data();
+      reference.emplace_back(p, p + 320 * 240 * 3);
+    }
+  }
+  ASSERT_GE(reference.size(), 14u);
+  auto source = open_file_source((dir / "joined.ts").string(), {});
+  ASSERT_TRUE(source.ok()) << source.error().message;
+  ASSERT_EQ((*source)->info().width_px, 640);
+  FramePool pool(3, 640 * 480 * 3);
+  int frames = 0;
+  for (int i = 0; i < 100; ++i) {
+    auto next = (*source)->read(pool);
+    ASSERT_TRUE(next.ok()) << next.error().message;
+    if (!next.value()) break;
+    const Frame& f = *next.value();
+    ASSERT_EQ(f.width_px, 640);
+    ASSERT_EQ(f.height_px, 480);
+    if (++frames <= 16) continue;  // the first piece, and the frame at the joint
+    // Mean difference from the nearest reference frame doubled (each of its
+    // pixels 2x2): a few levels for the same picture scaled, tens for
+    // another picture or a garbled one.
+    double best = 1e9;
+    for (const auto& ref : reference) {
+      double diff = 0;
+      for (int y = 0; y < 480; ++y)
+        for (int x = 0; x < 640 * 3; ++x)
+          diff += std::abs(f.pixels.data()[y * f.stride_bytes + x] -
+                           ref[static_cast<std::size_t>((y / 2) * 320 * 3 + (x / 6) * 3 + x % 3)]);
+      best = std::min(best, diff / (640 * 480 * 3));
+    }
+    EXPECT_LT(best, 6.0) << "frame " << frames - 1;
+  }
+  EXPECT_GE(frames, 28);  // 15 fps, 1 s a piece
 }
 
 TEST(FileSource, ExhaustedPoolDropsAndCountsWithoutStalling) {
