@@ -10,6 +10,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <utility>
 
 namespace toonface::daemon {
 namespace {
@@ -35,7 +36,12 @@ class TableReader {
       if (auto v = node->value_exact<bool>()) return *v;
       fail(key, "expected true or false");
     } else if constexpr (std::is_integral_v<T>) {
-      if (auto v = node->value_exact<std::int64_t>()) return static_cast<T>(*v);
+      if (auto v = node->value_exact<std::int64_t>()) {
+        // Narrowed only when it fits: 4294967936 must not become 640.
+        if (std::in_range<T>(*v)) return static_cast<T>(*v);
+        fail(key, "out of range");
+        return fallback;
+      }
       fail(key, "expected an integer");
     } else if constexpr (std::is_floating_point_v<T>) {
       if (auto v = node->value<double>()) return *v;
@@ -178,6 +184,15 @@ Result<AvatarMapConfig> read_avatar_map(const toml::table* table, const std::str
   return map;
 }
 
+// "PATH: no such file", or why it cannot be looked at (a folder without
+// permission): never an exception, since a reload validates on the signal
+// thread.
+std::optional<std::string> missing_file(const std::string& path) {
+  std::error_code ec;
+  if (fs::exists(path, ec)) return std::nullopt;
+  return path + ": " + (ec ? ec.message() : "no such file");
+}
+
 }  // namespace
 
 std::string default_models_dir() {
@@ -185,7 +200,8 @@ std::string default_models_dir() {
   // A build tree uses its own checkout's models; an installed copy whose
   // checkout is gone uses the installed ones.
   const fs::path source_models = fs::path(TOONFACE_SOURCE_DIR) / "models";
-  if (fs::exists(source_models)) return source_models.string();
+  std::error_code ec;
+  if (fs::exists(source_models, ec)) return source_models.string();
   return TOONFACE_INSTALLED_MODELS_DIR;
 }
 
@@ -266,7 +282,7 @@ Result<LoadedConfig> validate_config(Config config, const std::string& origin) {
                                   {"tracker.face3d_model", tr.face3d_model_path},
                                   {"tracker.box_mapping", tr.box_mapping_path}}) {
     if (path.empty()) return Error{key_error(origin, key, "must not be empty")};
-    if (!fs::exists(path)) return Error{key_error(origin, key, path + ": no such file")};
+    if (auto missing = missing_file(path)) return Error{key_error(origin, key, *missing)};
   }
 
   AvatarConfig& av = config.avatar;
@@ -290,7 +306,7 @@ Result<LoadedConfig> validate_config(Config config, const std::string& origin) {
   // A bare name is one of the shipped rigs.
   if (av.rig.find('/') == std::string::npos && !av.rig.ends_with(".json"))
     av.rig = (fs::path(default_models_dir()) / "rigs" / (av.rig + ".json")).string();
-  if (!fs::exists(av.rig)) return Error{key_error(origin, "avatar.rig", av.rig + ": no such file")};
+  if (auto missing = missing_file(av.rig)) return Error{key_error(origin, "avatar.rig", *missing)};
 
   static const std::set<std::string> levels = {"trace", "debug", "info", "warn", "error"};
   if (!levels.contains(config.log.level))

@@ -153,6 +153,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"[output\ntargets = 1", "broken.toml:1"},
         BadCase{valid_toml("fps = \"thirty\""), "output.fps: expected an integer"},
         BadCase{valid_toml("fps = 0"), "output.fps"},
+        // 2^32 + 640: cast to int it would be a plausible 640.
+        BadCase{valid_toml("width = 4294967936"), "output.width: out of range"},
         BadCase{valid_toml("framerate = 30"), "output.framerate: unknown key"},
         BadCase{valid_toml("v4l2_format = \"rgb\""), "output.v4l2_format"},
         BadCase{"[input]\nsource = \"a.mp4\"\n[output]\ntargets = []\n", "output.targets"},
