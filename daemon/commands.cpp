@@ -42,6 +42,9 @@ void log_report(const PipelineReport& r) {
       r.frames_captured, r.frames_dropped_slot, r.frames_dropped_no_buffer, r.frames_analysed,
       tracked_pct, r.frames_rendered, r.late_ticks, r.frames_repeated, r.sink_errors,
       r.source_losses, r.wall_s);
+  if (r.frames_track_failed > 0)
+    spdlog::warn("the tracker failed on {} frames; they count as not tracked",
+                 r.frames_track_failed);
 }
 
 // A file that ends well before the duration its header announces was cut
@@ -301,7 +304,9 @@ int run_daemon(const RunArgs& args) {
     if (!rebuild_with) break;  // the source ended for good
     config = *rebuild_with;
     rebuild_with.reset();
-    control.stop = false;
+    // Not plain false: a SIGTERM between the check above and here would be
+    // lost. (The handler sets quit first, then stop.)
+    control.stop = quit.load();
   }
   sd_notify(0, "STOPPING=1");
   log_preview(preview.get());
