@@ -31,7 +31,7 @@ add_test(NAME Layering.StagesDoNotIncludeEachOther
 
 toonface_test_folder(common toonface_common)
 toonface_test_folder(io toonface_io)
-toonface_test_folder(tracker toonface_tracker opencv_imgcodecs opencv_videoio)
+toonface_test_folder(tracker toonface_tracker opencv_imgcodecs opencv_videoio dlib::dlib)
 toonface_test_folder(avatar toonface_avatar opencv_imgcodecs)
 toonface_test_folder(daemon toonface_daemon)
 add_dependencies(test_daemon toonface)  # the --preview tests run the binary

@@ -202,10 +202,15 @@ struct LandmarkFitter::Impl {
   }
 
   // Requires every tree of a cascade to be complete and of one depth (as
-  // dlib's trainer makes them); false otherwise. Frees dlib's copy.
+  // dlib's trainer makes them), and every index in range (a damaged file
+  // must not make run() read out of bounds); false otherwise. Frees dlib's
+  // copy.
   bool pack() {
-    for (const auto& forest : forests) {
-      if (forest.empty()) return false;
+    for (size_t k = 0; k < forests.size(); ++k) {
+      const auto& forest = forests[k];
+      if (forest.empty() || deltas[k].size() != anchor_idx[k].size()) return false;
+      for (const unsigned long a : anchor_idx[k])
+        if (a >= static_cast<unsigned long>(kLandmarkCount)) return false;
       Cascade c;
       c.trees = static_cast<int>(forest.size());
       c.splits_per_tree = static_cast<int>(forest.front().splits.size());
@@ -214,9 +219,11 @@ struct LandmarkFitter::Impl {
         if (static_cast<int>(tree.splits.size()) != c.splits_per_tree ||
             tree.leaf_values.size() != tree.splits.size() + 1)
           return false;
-        for (const auto& sp : tree.splits)
+        for (const auto& sp : tree.splits) {
+          if (sp.idx1 >= anchor_idx[k].size() || sp.idx2 >= anchor_idx[k].size()) return false;
           c.splits.push_back({static_cast<std::uint32_t>(sp.idx1),
                               static_cast<std::uint32_t>(sp.idx2), sp.thresh});
+        }
         for (const auto& leaf : tree.leaf_values) {
           if (leaf.size() != kDims) return false;
           float largest = 0;
@@ -329,7 +336,8 @@ Result<LandmarkFitter> LandmarkFitter::load(const std::string& model_path) {
       impl->deltas.size() != impl->forests.size()) {
     return Error{model_path + ": shape predictor's cascades are inconsistent"};
   }
-  if (!impl->pack()) return Error{model_path + ": shape predictor has incomplete trees"};
+  if (!impl->pack())
+    return Error{model_path + ": shape predictor has incomplete trees or indices out of range"};
   // A cache that cannot be written only costs the next start its time.
   if (cached)
     write_cache_file(*cached, [&](std::ostream& out) { return impl->save_pack(out, *stamp); });

@@ -1,5 +1,7 @@
 // The landmark model's cache (tracker/model_cache.hpp): used when it is
 // exactly of the dlib file it came from, never trusted otherwise.
+#include <dlib/image_processing/shape_predictor.h>
+#include <dlib/serialize.h>
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -119,6 +121,39 @@ TEST_F(FitterCache, AnUnwritableCacheFolderIsNotAnError) {
   EXPECT_FALSE(f.loaded_from_cache());
   EXPECT_FALSE(load().loaded_from_cache());
   EXPECT_GT(fit(f).points_px[8].y, fit(f).points_px[30].y) << "chin below the nose";
+}
+
+// A readable dlib model whose split points at a feature pixel that does not
+// exist: refused on load, where run() would read out of bounds.
+TEST_F(FitterCache, AModelWithAnIndexOutOfRangeIsRefusedNamingTheFile) {
+  int version = 0;
+  dlib::matrix<float, 0, 1> initial_shape;
+  std::vector<std::vector<dlib::impl::regression_tree>> forests;
+  std::vector<std::vector<unsigned long>> anchor_idx;
+  std::vector<std::vector<dlib::vector<float, 2>>> deltas;
+  {
+    std::ifstream in(model_, std::ios::binary);
+    dlib::deserialize(version, in);
+    dlib::deserialize(initial_shape, in);
+    dlib::deserialize(forests, in);
+    dlib::deserialize(anchor_idx, in);
+    dlib::deserialize(deltas, in);
+  }
+  ASSERT_GT(forests.size(), 3u);
+  forests[3][10].splits[2].idx1 = anchor_idx[3].size();  // one past the last
+  {
+    std::ofstream out(model_, std::ios::binary | std::ios::trunc);
+    dlib::serialize(version, out);
+    dlib::serialize(initial_shape, out);
+    dlib::serialize(forests, out);
+    dlib::serialize(anchor_idx, out);
+    dlib::serialize(deltas, out);
+  }
+  auto f = LandmarkFitter::load(model_);
+  ASSERT_FALSE(f.ok());
+  EXPECT_EQ(f.error().message,
+            model_ + ": shape predictor has incomplete trees or indices out of range");
+  EXPECT_TRUE(cache_files().empty());
 }
 
 }  // namespace
