@@ -230,20 +230,12 @@ int run_daemon(const RunArgs& args) {
     set_log_level(next.log.level);
     std::lock_guard lock(reload_mutex);
     const Config& running = rebuild_with ? *rebuild_with : config;
-    const bool same_parts =
-        next.input.source == running.input.source &&
-        next.input.width_px == running.input.width_px &&
-        next.input.height_px == running.input.height_px && next.input.fps == running.input.fps &&
-        next.output.targets == running.output.targets &&
-        next.output.width_px == running.output.width_px &&
-        next.output.height_px == running.output.height_px &&
-        next.output.fps == running.output.fps && next.output.sdp_path == running.output.sdp_path &&
-        next.output.bitrate_kbps == running.output.bitrate_kbps &&
-        next.output.v4l2_format == running.output.v4l2_format &&
-        next.tracker.shape_model_path == running.tracker.shape_model_path &&
-        next.tracker.pose_model_path == running.tracker.pose_model_path &&
-        next.tracker.detect_scale == running.tracker.detect_scale &&
-        next.avatar.background_rgba == running.avatar.background_rgba;
+    // The avatar's other settings (the mapper's) and the log level are
+    // applied live; anything else needs the parts made again.
+    const bool same_parts = next.input == running.input && next.output == running.output &&
+                            next.tracker == running.tracker &&
+                            next.avatar.rig == running.avatar.rig &&
+                            next.avatar.background_rgba == running.avatar.background_rgba;
     if (same_parts) {
       std::lock_guard control_lock(control.mutex);
       control.pending_mapper = mapper_settings(next.avatar);
@@ -251,7 +243,7 @@ int run_daemon(const RunArgs& args) {
       sd_notify(0, "READY=1");
     } else {
       rebuild_with = next;
-      spdlog::info("reloaded {}: restarting the pipeline with the new input/outputs",
+      spdlog::info("reloaded {}: restarting the pipeline with the new input, output or tracker",
                    args.config_path);
       control.stop = true;
     }
@@ -291,6 +283,7 @@ int run_daemon(const RunArgs& args) {
     options.pacing = Pacing::kRealtime;
     options.output_fps = config.output.fps;
     options.keep_alive = true;
+    options.restart_at_end = config.input.loop;
     options.reopen_interval_ms = config.input.reopen_interval_ms;
     options.mapper = mapper_settings(config.avatar);
     options.frame_tap = preview_tap(preview.get());
@@ -301,7 +294,10 @@ int run_daemon(const RunArgs& args) {
     log_report(report);
     if (quit.load()) break;
     std::lock_guard lock(reload_mutex);
-    if (!rebuild_with) break;  // the source ended for good
+    if (!rebuild_with) {  // the source ended for good (a file without input.loop)
+      spdlog::info("the input ended");
+      break;
+    }
     config = *rebuild_with;
     rebuild_with.reset();
     // Not plain false: a SIGTERM between the check above and here would be

@@ -26,6 +26,8 @@ struct InputConfig {
   int timeout_ms = 2000;
   // Camera: how long to wait between attempts to reopen a lost camera.
   int reopen_interval_ms = 1000;
+
+  bool operator==(const InputConfig&) const = default;
 };
 
 struct OutputConfig {
@@ -38,6 +40,8 @@ struct OutputConfig {
   std::string sdp_path;  // required when a target is rtp://
   int bitrate_kbps = 2000;
   std::string v4l2_format = "yuyv";  // "yuyv" or "i420"
+
+  bool operator==(const OutputConfig&) const = default;
 };
 
 struct TrackerConfig {
@@ -57,6 +61,8 @@ struct TrackerConfig {
   double shape_beta = 1.0;
   double min_confidence = 0.3;
   int neutral_pose_frames = 0;
+
+  bool operator==(const TrackerConfig&) const = default;
 };
 
 // One [avatar.map] entry: y = clamp(sign(x) * scale * (gain * max(0, |x| -

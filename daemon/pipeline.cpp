@@ -86,7 +86,7 @@ void capture_loop(std::unique_ptr<io::FrameSource> source, const SourceOpener& r
       ++result.losses;
       spdlog::error("input lost: {}; showing the idle avatar and retrying every {} ms",
                     read.error().message, options.reopen_interval_ms);
-    } else if (!options.keep_alive) {
+    } else if (!options.keep_alive || !options.restart_at_end) {
       break;
     }
     // Keep-alive: reopen until it works or we are stopped. One log line per
@@ -295,7 +295,8 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
       std::this_thread::sleep_until(loop_start + static_cast<std::int64_t>(tick) * period);
       if (control.stop.load()) break;
       while (auto state = states.try_take()) current = *state;
-      if (states.closed_and_empty() && end.ended.load() && !options.keep_alive &&
+      if (states.closed_and_empty() && end.ended.load() &&
+          (!options.keep_alive || !options.restart_at_end) &&
           tick_time_us >= end.end_time_us.load())
         break;
     }

@@ -54,9 +54,12 @@ struct PipelineParts {
 struct PipelineOptions {
   Pacing pacing = Pacing::kRealtime;
   int output_fps = 30;
-  // Reopen the source after it fails or ends (the daemon); otherwise the end
-  // of the source ends the run (replay).
+  // Reopen the source after it fails (the daemon); otherwise a source's
+  // error or end ends the run (replay).
   bool keep_alive = false;
+  // With keep_alive: also reopen it when it ends (a file with input.loop);
+  // otherwise its end ends the run.
+  bool restart_at_end = true;
   int reopen_interval_ms = 1000;
   avatar::MapperSettings mapper;
   // Called on the render loop with every rendered frame, before the sinks

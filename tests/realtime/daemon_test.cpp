@@ -51,6 +51,60 @@ TEST(Daemon, SigtermFinalizesTheFileAndSighupReloadsOrRefuses) {
   EXPECT_LT(p->frames, 30 * 9);
 }
 
+// A tracker setting cannot change under a running tracker: the reload
+// rebuilds the pipeline (it used to say "applied live" and drop it).
+TEST(Daemon, ReloadingATrackerSettingRestartsThePipeline) {
+  TOONFACE_REQUIRE_DATA(clip, "video/webcam/change_lighting.wmv");
+  TempDir dir;
+  const auto config = dir / "toonface.toml";
+  const auto out = dir / "avatar.mkv";
+  std::ofstream(config) << config_text(clip, out, "");
+  Process daemon(toonface_exe() + " run --config " + config, dir.path(), "daemon");
+  const auto started = [&](int times) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (std::chrono::steady_clock::now() < deadline) {
+      const std::string err = daemon.err_so_far();
+      int n = 0;
+      for (auto at = err.find("running"); at != std::string::npos; at = err.find("running", at + 1))
+        ++n;
+      if (n >= times) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return false;
+  };
+  ASSERT_TRUE(started(1)) << daemon.err_so_far();
+  std::ofstream(config) << config_text(clip, out, "[tracker]\nmin_confidence = 0.5\n");
+  daemon.signal(SIGHUP);
+  EXPECT_TRUE(started(2)) << daemon.err_so_far();
+  daemon.signal(SIGTERM);
+  const auto r = daemon.wait(std::chrono::seconds(30));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("restarting the pipeline"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("applied live"), std::string::npos) << r.err;
+}
+
+// input.loop = false: the daemon plays a file once and stops by itself,
+// with the whole file written.
+TEST(Daemon, AFileWithoutLoopIsPlayedOnceAndTheDaemonStops) {
+  TOONFACE_REQUIRE_DATA(clip, "video/webcam/change_lighting.wmv");
+  TempDir dir;
+  const auto config = dir / "toonface.toml";
+  const auto out = dir / "once.mkv";
+  std::string text = config_text(clip, out, "");
+  text.replace(text.find("loop = true"), 11, "loop = false");
+  std::ofstream(config) << text;
+  Process daemon(toonface_exe() + " run --config " + config, dir.path(), "daemon");
+  // The clip is 88 frames at 15 fps, 5.9 s.
+  const auto r = daemon.wait(std::chrono::seconds(30));
+  EXPECT_EQ(r.term_signal, 0) << "still running after 30 s: " << r.err;
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("the input ended"), std::string::npos) << r.err;
+  const auto p = probe(out, dir.path());
+  ASSERT_TRUE(p.has_value()) << r.err;
+  EXPECT_GT(p->frames, 30 * 5);
+  EXPECT_LT(p->frames, 30 * 7);
+}
+
 TEST(Daemon, JournaldGetsSyslogPriorities) {
   TOONFACE_REQUIRE_DATA(clip, "video/webcam/change_lighting.wmv");
   TempDir dir;
