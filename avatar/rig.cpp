@@ -43,6 +43,16 @@ double number_or(const Json& object, const char* key, double fallback, const std
   return number(object.at(key), where + ": " + key);
 }
 
+// A count or index: range-checked before it becomes an int (1e300 cast to
+// int is undefined); the caller checks its own narrower range after.
+int count(double v, const std::string& where) {
+  if (!(std::abs(v) <= 1e6)) fail(where + ": out of range");
+  return static_cast<int>(v);
+}
+int count_or(const Json& object, const char* key, int fallback, const std::string& where) {
+  return count(number_or(object, key, fallback, where), where + ": " + key);
+}
+
 Vec2 vec2(const Json& j, const std::string& where) {
   if (!j.is_array() || j.size() != 2) fail(where + ": expected [x, y]");
   return {number(j[0], where), number(j[1], where)};
@@ -102,7 +112,7 @@ Outline ellipse_outline(const Json& spec, const std::string& where) {
   if (r.x <= 0 || r.y <= 0) fail(where + ": bad mesh: radii must be positive");
   const int n =
       spec.contains("samples")
-          ? static_cast<int>(number(spec["samples"], where + ": samples"))
+          ? count(number(spec["samples"], where + ": samples"), where + ": samples")
           : std::clamp(static_cast<int>(2 * std::numbers::pi * std::max(r.x, r.y) * 28), 12, 56);
   if (n < 8 || n > 512) fail(where + ": bad mesh: samples must be 8..512");
   Outline o;
@@ -118,7 +128,7 @@ Outline path_outline(const Json& spec, const std::string& where) {
   check_keys(spec, {"start", "curves", "samples_per_curve"}, where);
   if (!spec.contains("start") || !spec.contains("curves"))
     fail(where + ": needs 'start' and 'curves'");
-  const int per = static_cast<int>(number_or(spec, "samples_per_curve", 8, where));
+  const int per = count_or(spec, "samples_per_curve", 8, where);
   if (per < 1 || per > 64) fail(where + ": samples_per_curve must be 1..64");
   Outline o;
   Vec2 p0 = vec2(spec["start"], where + ": start");
@@ -172,7 +182,7 @@ Outline eyelid_outline(const Json& spec, const std::string& where) {
   if (r.x <= 0 || r.y <= 0) fail(where + ": bad mesh: eye_radii must be positive");
   const double margin = number_or(spec, "margin", 0.045, where);
   const double open = std::clamp(number_or(spec, "open", 1, where), 0.0, 1.0);
-  const int n = static_cast<int>(number_or(spec, "samples", 17, where));
+  const int n = count_or(spec, "samples", 17, where);
   if (n < 5 || n > 256) fail(where + ": bad mesh: samples must be 5..256");
   const double rx = r.x + margin, ry = r.y + margin;
   const double edge = 2 * open - 1;
@@ -215,7 +225,7 @@ Outline mouth_outline(const Json& spec, const std::string& where) {
   const double open = number_or(spec, "open", 0, where);
   const double smile = number_or(spec, "smile", 0, where);
   const double wide = number_or(spec, "wide", 0, where);
-  const int n = static_cast<int>(number_or(spec, "samples", 24, where));
+  const int n = count_or(spec, "samples", 24, where);
   if (half_width0 <= 0 || n < 4 || n > 256)
     fail(where + ": bad mesh: half_width must be positive and samples 4..256");
   const double half_width = half_width0 * (1 + 0.15 * smile - 0.2 * open + 0.3 * wide);
@@ -680,8 +690,8 @@ Part parse_part(const Rig& rig, const Json& spec, const std::string& origin,
     stroke.colour = colour(s.value("colour", Json()), where + ": stroke colour");
     stroke.width = number_or(s, "width", 0.024, where + ": stroke");
     if (stroke.width <= 0) fail(where + ": stroke: width must be positive");
-    stroke.from = static_cast<int>(number_or(s, "from", outline.stroke_from, where + ": stroke"));
-    stroke.to = static_cast<int>(number_or(s, "to", outline.stroke_to, where + ": stroke"));
+    stroke.from = count_or(s, "from", outline.stroke_from, where + ": stroke");
+    stroke.to = count_or(s, "to", outline.stroke_to, where + ": stroke");
     stroke.closed = outline.stroke_closed;
     if (s.contains("closed")) {
       if (!s["closed"].is_boolean()) fail(where + ": stroke: closed: expected true or false");
