@@ -38,7 +38,21 @@ int run_bench(const BenchArgs& args) {
   const fs::path dir = args.sink_dir.empty() ? fs::temp_directory_path() /
                                                    ("toonface-bench-" + std::to_string(getpid()))
                                              : fs::path(args.sink_dir);
-  fs::create_directories(dir);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "toonface: %s: cannot create the folder (%s)\n", dir.c_str(),
+                 ec.message().c_str());
+    return kExitFailure;
+  }
+  // Removed on every return, when the bench made it.
+  struct RemoveMadeDir {
+    fs::path dir;
+    ~RemoveMadeDir() {
+      std::error_code ignored;
+      if (!dir.empty()) fs::remove_all(dir, ignored);
+    }
+  } remove_made_dir{args.sink_dir.empty() ? dir : fs::path()};
   config.output.targets = {(dir / "bench.mp4").string()};
   auto validated = validate_config(config, "bench");
   if (!validated.ok()) {
@@ -63,7 +77,11 @@ int run_bench(const BenchArgs& args) {
   for (;;) {
     const auto t0 = std::chrono::steady_clock::now();
     auto read = p.source->read(pool);
-    if (!read.ok() || !read.value()) break;
+    if (!read.ok()) {
+      std::fprintf(stderr, "toonface: %s\n", read.error().message.c_str());
+      return kExitFailure;
+    }
+    if (!read.value()) break;
     decode.add_ms(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     const io::Frame& frame = *read.value();
@@ -110,7 +128,6 @@ int run_bench(const BenchArgs& args) {
   options.mapper = mapper_settings(config.avatar);
   PipelineControl control;
   const PipelineReport report = run_pipeline(std::move(e2e_parts.value()), options, control);
-  fs::remove_all(dir);
 
   std::printf("toonface bench: %s (%s)\n", args.input.c_str(), info.description.c_str());
   std::printf("machine: %s, pinned to %d core(s) of %ld; renderer %s\n", cpu_model().c_str(),

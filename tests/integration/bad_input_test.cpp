@@ -39,6 +39,21 @@ TEST(BadInput, TruncatedClip) {
   expect_one_line_error(r, 1, cut);
 }
 
+// The bench used to print the timings of the frames before the damage and
+// exit 0, as if the clip were whole.
+TEST(BadInput, TruncatedClipFailsTheBench) {
+  TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
+  TempDir dir;
+  const auto cut = dir / "video14-cut.wmv";
+  {
+    const std::string bytes = read_file(clip);
+    std::ofstream(cut, std::ios::binary)
+        .write(bytes.data(), static_cast<long>(bytes.size() * 4 / 10));
+  }
+  const auto r = run(toonface_exe() + " bench --cores 1 " + cut, dir.path());
+  expect_one_line_error(r, 1, cut);
+}
+
 TEST(BadInput, GarbageFile) {
   TempDir dir;
   const auto junk = dir / "junk.mp4";
