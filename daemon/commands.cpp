@@ -42,6 +42,11 @@ void log_report(const PipelineReport& r) {
       r.frames_captured, r.frames_dropped_slot, r.frames_dropped_no_buffer, r.frames_analysed,
       tracked_pct, r.frames_rendered, r.late_ticks, r.frames_repeated, r.sink_errors,
       r.source_losses, r.wall_s);
+  if (r.sink_dropped > 0 || r.output_superseded > 0)
+    spdlog::info(
+        "output: {} frames not passed on by a sink (a camera nobody reads), {} rendered frames "
+        "replaced before an output tick",
+        r.sink_dropped, r.output_superseded);
   if (r.frames_track_failed > 0)
     spdlog::warn("the tracker failed on {} frames; they count as not tracked",
                  r.frames_track_failed);

@@ -360,8 +360,10 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
         output_report.slowest_second, output_report.full_seconds,
         output_report.slowest_second_index + 1, output_report.repeated, output_report.missed);
   }
+  report.output_superseded = output.superseded();
   for (auto* group : {&direct_sinks, &paced_sinks}) {
     for (auto& sink : *group) {
+      report.sink_dropped += sink->dropped_frames();
       if (const Status closed = sink->close(); !closed.ok()) {
         spdlog::error("output: {}", closed.error().message);
         ++report.sink_errors;

@@ -102,6 +102,11 @@ struct PipelineReport {
   std::uint64_t output_slowest_second = 0;  // fewest writes in a whole second
   std::uint64_t output_full_seconds = 0;
   std::uint64_t sink_errors = 0;
+  // Frames sinks accepted without passing on (FrameSink::dropped_frames: a
+  // camera nobody reads, an encoder's pts collision), and rendered frames
+  // the output thread never took (a renderer faster than the output rate).
+  std::uint64_t sink_dropped = 0;
+  std::uint64_t output_superseded = 0;
   std::uint64_t source_losses = 0;
   double wall_s = 0;
   double last_capture_time_s = 0;

@@ -149,6 +149,20 @@ class RecordingSink : public io::FrameSink {
   std::string name_ = "recording";
 };
 
+// Passes on every other frame, as a camera sink with no reader drops.
+class HalfDroppingSink : public RecordingSink {
+ public:
+  using RecordingSink::RecordingSink;
+  Status write(const ImageView& image, std::int64_t pts_us) override {
+    if (++writes_ % 2 == 0) ++dropped_;
+    return RecordingSink::write(image, pts_us);
+  }
+  std::uint64_t dropped_frames() const override { return dropped_; }
+
+ private:
+  std::uint64_t writes_ = 0, dropped_ = 0;
+};
+
 PipelineParts fake_parts(std::unique_ptr<io::FrameSource> source,
                          std::unique_ptr<tracker::FaceTracker> face_tracker,
                          std::vector<std::int64_t>* pts) {
@@ -269,6 +283,19 @@ TEST(Pipeline, ARendererThatThrowsStopsTheThreadsAndReachesTheCaller) {
   EXPECT_THROW(run_pipeline(std::move(parts), options, control), std::runtime_error);
   EXPECT_TRUE(control.stop.load());
   EXPECT_EQ(pts.size(), 5u);
+}
+
+TEST(Pipeline, TheSinksDroppedFramesAreReported) {
+  std::vector<std::int64_t> pts, pts2;
+  PipelineControl control;
+  PipelineOptions options;
+  options.pacing = Pacing::kAsFastAsPossible;
+  auto parts =
+      fake_parts(std::make_unique<FakeSource>(30, 15), std::make_unique<FakeTracker>(99, 99), &pts);
+  parts.sinks.push_back(std::make_unique<HalfDroppingSink>(&pts2));
+  const auto report = run_pipeline(std::move(parts), options, control);
+  EXPECT_EQ(pts2.size(), 60u);
+  EXPECT_EQ(report.sink_dropped, 30u);
 }
 
 TEST(Pipeline, KeepAliveReopensALostSourceAndKeepsRendering) {
