@@ -17,6 +17,15 @@ void expect_one_line_error(const CommandResult& r, int expected_exit, const std:
   EXPECT_NE(errors[0].find(subject), std::string::npos) << errors[0];
 }
 
+// The first 40% of `clip`'s bytes, as a recording cut off by a full disk.
+std::string truncated_copy(const std::string& clip, const TempDir& dir) {
+  const auto cut = dir / "video14-cut.wmv";
+  const std::string bytes = read_file(clip);
+  std::ofstream(cut, std::ios::binary)
+      .write(bytes.data(), static_cast<long>(bytes.size() * 4 / 10));
+  return cut;
+}
+
 TEST(BadInput, MissingInputFile) {
   TempDir dir;
   const auto missing = dir / "no-such-clip.wmv";
@@ -28,12 +37,7 @@ TEST(BadInput, MissingInputFile) {
 TEST(BadInput, TruncatedClip) {
   TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
   TempDir dir;
-  const auto cut = dir / "video14-cut.wmv";
-  {
-    const std::string bytes = read_file(clip);
-    std::ofstream(cut, std::ios::binary)
-        .write(bytes.data(), static_cast<long>(bytes.size() * 4 / 10));
-  }
+  const std::string cut = truncated_copy(clip, dir);
   const auto r =
       run(toonface_exe() + " replay " + cut + " --output " + (dir / "o.mp4"), dir.path());
   expect_one_line_error(r, 1, cut);
@@ -44,12 +48,7 @@ TEST(BadInput, TruncatedClip) {
 TEST(BadInput, TruncatedClipFailsTheBench) {
   TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
   TempDir dir;
-  const auto cut = dir / "video14-cut.wmv";
-  {
-    const std::string bytes = read_file(clip);
-    std::ofstream(cut, std::ios::binary)
-        .write(bytes.data(), static_cast<long>(bytes.size() * 4 / 10));
-  }
+  const std::string cut = truncated_copy(clip, dir);
   const auto r = run(toonface_exe() + " bench --cores 1 " + cut, dir.path());
   expect_one_line_error(r, 1, cut);
 }

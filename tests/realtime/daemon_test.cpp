@@ -12,6 +12,21 @@ std::string config_text(const std::string& clip, const std::string& out, const s
          "\"\nrealtime = true\nloop = true\n[output]\ntargets = [\"" + out + "\"]\n" + extra;
 }
 
+// Waits (up to 30 s) until the daemon has logged "running" `times` times:
+// once per pipeline start.
+bool started(const Process& daemon, int times) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < deadline) {
+    const std::string err = daemon.err_so_far();
+    int n = 0;
+    for (auto at = err.find("running"); at != std::string::npos; at = err.find("running", at + 1))
+      ++n;
+    if (n >= times) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
 TEST(Daemon, SigtermFinalizesTheFileAndSighupReloadsOrRefuses) {
   TOONFACE_REQUIRE_DATA(clip, "video/webcam/change_lighting.wmv");
   TempDir dir;
@@ -19,12 +34,7 @@ TEST(Daemon, SigtermFinalizesTheFileAndSighupReloadsOrRefuses) {
   const auto out = dir / "avatar.mkv";
   std::ofstream(config) << config_text(clip, out, "[log]\nlevel = \"info\"\n");
   Process daemon(toonface_exe() + " run --config " + config, dir.path(), "daemon");
-  // Wait for "running" in the log.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (daemon.err_so_far().find("running") == std::string::npos &&
-         std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  ASSERT_NE(daemon.err_so_far().find("running"), std::string::npos) << daemon.err_so_far();
+  ASSERT_TRUE(started(daemon, 1)) << daemon.err_so_far();
 
   // A broken config on reload is refused; the daemon keeps running.
   std::ofstream(config) << "[output]\nfps = -1\n";
@@ -60,22 +70,10 @@ TEST(Daemon, ReloadingATrackerSettingRestartsThePipeline) {
   const auto out = dir / "avatar.mkv";
   std::ofstream(config) << config_text(clip, out, "");
   Process daemon(toonface_exe() + " run --config " + config, dir.path(), "daemon");
-  const auto started = [&](int times) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-    while (std::chrono::steady_clock::now() < deadline) {
-      const std::string err = daemon.err_so_far();
-      int n = 0;
-      for (auto at = err.find("running"); at != std::string::npos; at = err.find("running", at + 1))
-        ++n;
-      if (n >= times) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    return false;
-  };
-  ASSERT_TRUE(started(1)) << daemon.err_so_far();
+  ASSERT_TRUE(started(daemon, 1)) << daemon.err_so_far();
   std::ofstream(config) << config_text(clip, out, "[tracker]\nmin_confidence = 0.5\n");
   daemon.signal(SIGHUP);
-  EXPECT_TRUE(started(2)) << daemon.err_so_far();
+  EXPECT_TRUE(started(daemon, 2)) << daemon.err_so_far();
   daemon.signal(SIGTERM);
   const auto r = daemon.wait(std::chrono::seconds(30));
   EXPECT_EQ(r.exit_code, 0) << r.err;
