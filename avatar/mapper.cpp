@@ -83,7 +83,7 @@ void Mapper::calibrate(const Performance& p, double dt_s) {
   c.yaw += (p.yaw_deg - c.yaw) * w;
   c.pitch += (p.pitch_deg - c.pitch) * w;
   c.roll += (p.roll_deg - c.roll) * w;
-  c.smile += (p.smile - c.smile) * w;
+  c.smile += (p.smile_pct - c.smile) * w;
   c.eye_open += (0.5 * (p.eye_open_left + p.eye_open_right) - c.eye_open) * w;
   c.brow += (0.5 * (p.brow_left + p.brow_right) - c.brow) * w;
   c.mouth_open += (p.mouth_open - c.mouth_open) * w;
@@ -103,7 +103,7 @@ RigParams Mapper::target_of(const Performance& p) const {
                            -s.max_pitch_deg, s.max_pitch_deg);
   r.roll_deg = std::clamp(apply(s.roll, p.roll_deg - (cal ? c.roll : 0), s.max_roll_deg),
                           -s.max_roll_deg, s.max_roll_deg);
-  r.smile = std::clamp(apply(s.smile, (p.smile - (cal ? c.smile : 0)) / 100.0, 1.0), 0.0, 1.0);
+  r.smile = std::clamp(apply(s.smile, (p.smile_pct - (cal ? c.smile : 0)) / 100.0, 1.0), 0.0, 1.0);
   // Eyes: the neutral opening reads as fully open; the channel maps the
   // closing (1 - open) so a dead zone ignores small squints.
   const double eye_scale = cal && c.eye_open > 0.05 ? 1.0 / c.eye_open : 1.0;

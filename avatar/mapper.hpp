@@ -33,7 +33,7 @@ struct Performance {
   double yaw_deg = 0;
   double pitch_deg = 0;
   double roll_deg = 0;
-  double smile = 0;  // 0..100
+  double smile_pct = 0;  // 0 (neutral) .. 100 (laugh), as the tracker gives it
   double eye_open_left = 1;
   double eye_open_right = 1;
   bool eyes_trusted = true;  // false e.g. behind glasses: blink automatically

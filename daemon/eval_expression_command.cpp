@@ -60,7 +60,7 @@ Result<StageCosts> stage_costs_ms(const std::string& genki_dir, tracker::FaceTra
     costs.stage_ms.push_back(
         std::chrono::duration<double, std::milli>(smile_start - start).count());
     costs.smile_ms.push_back(std::chrono::duration<double, std::milli>(end - smile_start).count());
-    if (e.smile < 0 || score < 0) return Error{"unreachable"};
+    if (e.smile_pct < 0 || score < 0) return Error{"unreachable"};
   }
   return costs;
 }

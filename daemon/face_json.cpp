@@ -37,7 +37,7 @@ nlohmann::json face_json(const tracker::Face& face) {
         {"pitch", round2(face.pose.pitch_deg)},
         {"roll", round2(face.pose.roll_deg)}}},
       {"expression",
-       {{"smile", round2(e.smile)},
+       {{"smile", round2(e.smile_pct)},
         {"eye_open_left", round3(e.eye_open_left)},
         {"eye_open_right", round3(e.eye_open_right)},
         {"mouth_open", round3(e.mouth_open)},

@@ -180,7 +180,7 @@ avatar::Performance performance_of(const tracker::FaceState& state) {
   p.yaw_deg = state.face.pose.yaw_deg;
   p.pitch_deg = state.face.pose.pitch_deg;
   p.roll_deg = state.face.pose.roll_deg;
-  p.smile = state.face.expression.smile;
+  p.smile_pct = state.face.expression.smile_pct;
   p.eye_open_left = state.face.expression.eye_open_left;
   p.eye_open_right = state.face.expression.eye_open_right;
   p.mouth_open = state.face.expression.mouth_open;

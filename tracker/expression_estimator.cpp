@@ -28,7 +28,7 @@ Expression ExpressionEstimator::model_outputs(const cv::Mat& gray,
   Expression e;
   const std::vector<float> smile_x = smile_features(gray, landmarks);
   if (smile_x.empty()) return e;
-  e.smile = smile_->score(smile_x);
+  e.smile_pct = smile_->score(smile_x);
   if (emotion_) {
     const std::vector<float> emotion_x = emotion_features(gray, landmarks);
     if (!emotion_x.empty()) e.emotions = emotion_->probabilities(emotion_x);

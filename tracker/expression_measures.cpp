@@ -74,7 +74,7 @@ Expression measure_expression(const Landmarks& landmarks) {
   const double width_score = (width - kNeutralWidthRatio) / (kSmileWidthRatio - kNeutralWidthRatio);
   const double lift_score = (lift - kNeutralLift) / (kSmileLift - kNeutralLift);
   // 15 at neutral, 75 at a typical smile; monotone in both measures.
-  e.smile = std::clamp(15.0 + 60.0 * (0.5 * width_score + 0.5 * lift_score), 0.0, 100.0);
+  e.smile_pct = std::clamp(15.0 + 60.0 * (0.5 * width_score + 0.5 * lift_score), 0.0, 100.0);
   return e;
 }
 

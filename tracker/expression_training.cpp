@@ -222,7 +222,8 @@ Result<std::vector<CkSample>> load_ck_samples(const std::string& ck_dir, FaceTra
     const fs::path sub = dir / folder;
     std::error_code ec;
     if (!fs::is_directory(sub, ec)) return Error{sub.string() + ": missing CK+48 class folder"};
-    for (const auto& entry : fs::directory_iterator(sub)) {
+    for (fs::directory_iterator it(sub, ec), end; it != end; it.increment(ec)) {
+      const fs::directory_entry& entry = *it;
       const std::string name = entry.path().filename().string();
       if (entry.path().extension() != ".png") continue;
       int subject = -1;
@@ -231,6 +232,8 @@ Result<std::vector<CkSample>> load_ck_samples(const std::string& ck_dir, FaceTra
       }
       samples.push_back({entry.path().string(), label, subject, false, 0, {}});
     }
+    // An error ends the listing above (the iterator becomes end).
+    if (ec) return Error{sub.string() + ": cannot list the folder (" + ec.message() + ")"};
   }
   std::sort(samples.begin(), samples.end(),
             [](const CkSample& a, const CkSample& b) { return a.file < b.file; });

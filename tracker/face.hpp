@@ -33,7 +33,7 @@ struct Emotions {
 };
 
 struct Expression {
-  double smile = 0;          // 0 (neutral) .. 100 (laugh)
+  double smile_pct = 0;      // 0 (neutral) .. 100 (laugh)
   double eye_open_left = 1;  // 0 closed .. 1 open
   double eye_open_right = 1;
   double mouth_open = 0;  // 0 closed .. 1 wide open

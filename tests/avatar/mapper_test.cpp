@@ -58,7 +58,7 @@ TEST(Mapper, NeutralCalibrationRemovesTheRestingFace) {
   Mapper mapper(s);
   Performance p = face(8, 0);
   p.pitch_deg = -5;
-  p.smile = 20;
+  p.smile_pct = 20;
   p.mouth_open = 0.1;
   p.eye_open_left = p.eye_open_right = 0.8;
   for (int tick = 0; tick < 31; ++tick) {
@@ -105,7 +105,7 @@ TEST(Mapper, EveryChannelTakesItsOwnMap) {
   Performance p = face(0, 1);
   p.pitch_deg = 7.5;       // 30 * (7.5 / 30)^0.5 = 15
   p.roll_deg = -20;        // (20 - 5) clamped to -3
-  p.smile = 30;            // (0.3 - 0.1) * 3
+  p.smile_pct = 30;        // (0.3 - 0.1) * 3
   p.eye_open_left = 0.8;   // closing 0.2 * 2 -> open 0.6
   p.eye_open_right = 0.4;  // closing 0.6 * 2 -> shut
   p.brow_left = 0.9;       // clamped to 0.4
@@ -143,7 +143,7 @@ std::pair<std::vector<double>, std::vector<double>> still_noisy_face(const Mappe
   std::vector<double> smile, mouth;
   for (int tick = 0; tick < 300; ++tick) {
     Performance p = face(10 + noise(random), tick);
-    p.smile = 40 + 3 * noise(random);
+    p.smile_pct = 40 + 3 * noise(random);
     p.mouth_open = 0.3 + 0.03 * noise(random);
     const RigParams r = mapper.update(p, kTick);
     EXPECT_NEAR(r.yaw_deg, p.yaw_deg, 1e-9);  // pose is the tracker's to smooth

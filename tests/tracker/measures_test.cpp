@@ -97,15 +97,15 @@ TEST(Smile, GrowsWithMouthWidthAndCornerLift) {
   wide.mouth_half_width_px = 30;
   SyntheticFace lifted = wide;
   lifted.corner_lift_px = 6;
-  const double s0 = measure_expression(neutral.build()).smile;
-  const double s1 = measure_expression(wide.build()).smile;
-  const double s2 = measure_expression(lifted.build()).smile;
+  const double s0 = measure_expression(neutral.build()).smile_pct;
+  const double s1 = measure_expression(wide.build()).smile_pct;
+  const double s2 = measure_expression(lifted.build()).smile_pct;
   EXPECT_LT(s0, s1);
   EXPECT_LT(s1, s2);
   EXPECT_GE(s0, 0);
   EXPECT_LE(s2, 100);
   // Head roll alone is not a smile.
-  EXPECT_NEAR(measure_expression(rotated(neutral.build(), 20, {130, 135})).smile, s0, 1e-3);
+  EXPECT_NEAR(measure_expression(rotated(neutral.build(), 20, {130, 135})).smile_pct, s0, 1e-3);
 }
 
 TEST(PoseRatios, RollIsTheEyeLineAngleAndRatiosIgnoreRotationAndScale) {

@@ -140,7 +140,7 @@ TEST(RealFaceExpression, OpenEyesReadAsOpen) {
   std::printf("lenna: EAR %.3f / %.3f, openness %.2f / %.2f, smile %.0f\n",
               eye_aspect_ratio(face->landmarks, 36), eye_aspect_ratio(face->landmarks, 42),
               face->expression.eye_open_left, face->expression.eye_open_right,
-              face->expression.smile);
+              face->expression.smile_pct);
   EXPECT_GT(face->expression.eye_open_left, 0.6);
   EXPECT_GT(face->expression.eye_open_right, 0.6);
 }
