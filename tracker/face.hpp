@@ -60,7 +60,7 @@ struct FaceState {
   std::uint64_t frame_sequence = 0;
   bool tracked = false;
   // How much the tracker trusts this frame's fit, 0..1 (shape plausibility,
-  // fit quality, image contrast; see tracker/face_tracker.hpp). 0 when not
+  // fit quality, image contrast; see tracker/fit_check.hpp). 0 when not
   // tracked.
   double confidence = 0;
   Face face;  // meaningful only when tracked

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/tracker/tracker_fixture.hpp"
+#include "tracker/neutral_pose.hpp"
 
 namespace toonface::tracker {
 namespace {
@@ -37,6 +38,28 @@ class PoseModelFile : public ::testing::Test {
 
   fs::path dir_;
 };
+
+// The neutral pose is the median of the first frames; later frames are
+// reported relative to it, and it is not re-estimated.
+TEST(NeutralPose, TheMedianOfTheFirstFramesIsSubtractedFromThenOn) {
+  NeutralPose neutral(3);
+  EXPECT_DOUBLE_EQ(neutral.apply({10, -4, 1}).yaw_deg, 10);
+  EXPECT_DOUBLE_EQ(neutral.apply({30, -6, 3}).yaw_deg, 30);
+  const HeadPose third = neutral.apply({20, -5, 90});  // medians: 20, -5, 3
+  EXPECT_DOUBLE_EQ(third.yaw_deg, 0);
+  EXPECT_DOUBLE_EQ(third.pitch_deg, 0);
+  EXPECT_DOUBLE_EQ(third.roll_deg, 87);
+  const HeadPose later = neutral.apply({25, 0, 3});
+  EXPECT_DOUBLE_EQ(later.yaw_deg, 5);
+  EXPECT_DOUBLE_EQ(later.pitch_deg, 5);
+  EXPECT_DOUBLE_EQ(later.roll_deg, 0);
+  EXPECT_DOUBLE_EQ(neutral.apply({-40, 0, 0}).yaw_deg, -60);
+}
+
+TEST(NeutralPose, ZeroFramesLeavesPosesAlone) {
+  NeutralPose neutral(0);
+  for (double yaw : {12.0, -30.0, 5.0}) EXPECT_DOUBLE_EQ(neutral.apply({yaw, 1, 2}).yaw_deg, yaw);
+}
 
 TEST_F(PoseModelFile, CommittedModelLoadsWithPlausibleCoefficients) {
   Result<PoseModel> model = load_pose_model(testing::pose_model_path());

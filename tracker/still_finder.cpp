@@ -1,0 +1,141 @@
+#include "tracker/still_finder.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "common/check.hpp"
+#include "tracker/expression_measures.hpp"
+#include "tracker/fit_check.hpp"
+#include "tracker/shape_model.hpp"
+
+namespace toonface::tracker {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// Where dlib's detector puts its box inside a tight face crop, as fractions
+// of the crop (assume_face): the medians over 356 GENKI-4K crops (OpenCV
+// Haar boxes, every 10th file, enlarged to 256 px) where dlib found the face.
+// The shape predictor only works well on boxes framed like its training boxes.
+constexpr double kCropBoxLeft = 0.070;
+constexpr double kCropBoxTop = 0.164;
+constexpr double kCropBoxWidth = 0.844;
+constexpr double kCropBoxHeight = 0.844;
+
+}  // namespace
+
+StillFaceFinder::StillFaceFinder(std::shared_ptr<const TrackerModels> models,
+                                 StillDetector detector, const TrackerSettings& settings)
+    : models_(std::move(models)), detector_(std::move(detector)), settings_(settings) {
+  TOONFACE_CHECK(models_ != nullptr, "StillFaceFinder needs models");
+}
+
+std::vector<Face> StillFaceFinder::find_faces(const cv::Mat& gray, bool assume_face) {
+  TOONFACE_CHECK(gray.type() == CV_8UC1, "find_faces needs an 8-bit grey image");
+  timing_ = {};
+  const auto still_expression = [&](const Face& face) {
+    return models_->expression
+               ? models_->expression->estimate_still(gray, face.landmarks, face.pose)
+               : measure_expression(face.landmarks);
+  };
+  std::vector<Face> faces;
+  if (assume_face) {
+    const cv::Rect box(static_cast<int>(std::lround(kCropBoxLeft * gray.cols)),
+                       static_cast<int>(std::lround(kCropBoxTop * gray.rows)),
+                       static_cast<int>(std::lround(kCropBoxWidth * gray.cols)),
+                       static_cast<int>(std::lround(kCropBoxHeight * gray.rows)));
+    const CheckedFit c =
+        check_fit(*models_, settings_.clamp_sigma, gray, models_->fitter.fit(gray, box));
+    faces.push_back(make_face(gray, box, plausible_shape(*models_, c)));
+    faces.back().expression = still_expression(faces.back());
+    return faces;
+  }
+  // Later stages only when the earlier ones found nobody: they cost more
+  // and bring more false positives for the shape model to reject.
+  for (int stage = 0; stage < kStillStageCount && faces.empty(); ++stage) {
+    for (const StillCandidate& candidate : detector_.detect(gray, stage)) {
+      const CheckedFit c =
+          check_fit(*models_, settings_.clamp_sigma, gray, fit_candidate(gray, candidate));
+      if (c.confidence < settings_.min_confidence) continue;
+      Face face = make_face(gray, candidate.box_px, plausible_shape(*models_, c));
+      // One face per person: candidates from several detectors overlap.
+      const cv::Rect2d b = landmark_bounds(face.landmarks);
+      const bool duplicate = std::any_of(faces.begin(), faces.end(), [&](const Face& f) {
+        const cv::Rect2d o = landmark_bounds(f.landmarks);
+        return (b & o).area() > 0.5 * std::min(b.area(), o.area());
+      });
+      if (duplicate) continue;
+      face.expression = still_expression(face);
+      faces.push_back(face);
+    }
+  }
+  std::stable_sort(faces.begin(), faces.end(), [](const Face& a, const Face& b) {
+    return landmark_bounds(a.landmarks).area() > landmark_bounds(b.landmarks).area();
+  });
+  return faces;
+}
+
+Landmarks StillFaceFinder::timed_fit(const cv::Mat& gray, const cv::Rect& box) {
+  const auto start = Clock::now();
+  Landmarks l = models_->fitter.fit(gray, box);
+  timing_.landmarks_ms += ms_since(start);
+  return l;
+}
+
+// The mean of the fit and the mirrored fit of the mirror image (test-time
+// augmentation; the predictor's errors are partly asymmetric). Video does
+// without it: it doubles the fit's cost.
+Landmarks StillFaceFinder::fit_both_ways(const cv::Mat& gray, const cv::Rect& box) {
+  const Landmarks direct = timed_fit(gray, box);
+  cv::Mat mirrored;
+  cv::flip(gray, mirrored, 1);
+  const cv::Rect mirrored_box(gray.cols - box.x - box.width, box.y, box.width, box.height);
+  const Landmarks m = timed_fit(mirrored, mirrored_box);
+  Landmarks mean;
+  for (int i = 0; i < kLandmarkCount; ++i) {
+    const cv::Point2f& q = m.points_px[static_cast<size_t>(mirror_index()[static_cast<size_t>(i)])];
+    const cv::Point2f back(static_cast<float>(gray.cols - 1) - q.x, q.y);
+    mean.points_px[static_cast<size_t>(i)] =
+        0.5f * (direct.points_px[static_cast<size_t>(i)] + back);
+  }
+  return mean;
+}
+
+// A rotated candidate is fitted upright in a rotated copy of the image (the
+// predictor was trained on upright faces) and turned back.
+Landmarks StillFaceFinder::fit_candidate(const cv::Mat& gray, const StillCandidate& candidate) {
+  if (candidate.rotation_deg == 0) return fit_both_ways(gray, candidate.box_px);
+  const cv::Point2f centre(gray.cols / 2.0f, gray.rows / 2.0f);
+  const cv::Mat forward = cv::getRotationMatrix2D(centre, candidate.rotation_deg, 1.0);
+  cv::Mat rotated;
+  cv::warpAffine(gray, rotated, forward, gray.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  Landmarks l = fit_both_ways(rotated, candidate.box_in_rotated_px);
+  cv::Mat back;
+  cv::invertAffineTransform(forward, back);
+  for (auto& p : l.points_px) {
+    const double x =
+        back.at<double>(0, 0) * p.x + back.at<double>(0, 1) * p.y + back.at<double>(0, 2);
+    const double y =
+        back.at<double>(1, 0) * p.x + back.at<double>(1, 1) * p.y + back.at<double>(1, 2);
+    p = cv::Point2f(static_cast<float>(x), static_cast<float>(y));
+  }
+  return l;
+}
+
+Face StillFaceFinder::make_face(const cv::Mat& gray, const cv::Rect& box,
+                                const Landmarks& landmarks) {
+  Face face;
+  face.box_px = box;
+  face.landmarks = landmarks;
+  const auto start = Clock::now();
+  face.pose = head_pose(*models_, settings_, gray.size(), landmarks);
+  timing_.estimate_ms += ms_since(start);
+  return face;
+}
+
+}  // namespace toonface::tracker
