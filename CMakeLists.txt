@@ -14,6 +14,18 @@ set(TOONFACE_SANITIZE "" CACHE STRING "Sanitizers to build with")
 option(TOONFACE_BUILD_TESTS "Build the tests" ON)
 
 add_compile_options(-Wall -Wextra -Werror)
+# RelWithDebInfo's debug information. "lines" (-g1: functions and line
+# tables) is what stack traces, sanitizer reports and perf need, and compiles
+# the dlib, Eigen and gtest code in two thirds of full -g's time (63 s against
+# 91 s for the six heaviest files, this 2-core machine). "full" is plain -g,
+# for stepping through locals in a debugger.
+set(TOONFACE_DEBUG_INFO "lines" CACHE STRING "RelWithDebInfo debug information: lines or full")
+set_property(CACHE TOONFACE_DEBUG_INFO PROPERTY STRINGS lines full)
+if(TOONFACE_DEBUG_INFO STREQUAL "lines")
+  add_compile_options($<$<CONFIG:RelWithDebInfo>:-g1>)
+elseif(NOT TOONFACE_DEBUG_INFO STREQUAL "full")
+  message(FATAL_ERROR "TOONFACE_DEBUG_INFO is '${TOONFACE_DEBUG_INFO}': lines or full")
+endif()
 if(TOONFACE_SANITIZE)
   add_compile_options(-fsanitize=${TOONFACE_SANITIZE} -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${TOONFACE_SANITIZE})
