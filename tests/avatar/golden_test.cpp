@@ -92,7 +92,8 @@ TEST_P(Golden, MatchesTheStoredImages) {
     const std::string path = golden_path(GetParam(), pose.name);
     if (update) {
       write_png(path, img);
-      std::printf("wrote %s\n", path.c_str());
+      // Not a pass: a run with the variable left set would check nothing.
+      ADD_FAILURE() << "wrote " << path << " (TOONFACE_UPDATE_GOLDEN is set; unset it to check)";
       continue;
     }
     const cv::Mat golden = read_png(path);

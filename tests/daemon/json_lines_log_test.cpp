@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/process.hpp"
+
 namespace toonface::daemon {
 namespace {
 
@@ -20,7 +22,8 @@ std::vector<std::string> lines_of(const fs::path& path) {
 }
 
 TEST(JsonLinesLog, WritesOneParsableValuePerLineAndTruncates) {
-  const fs::path path = fs::path(::testing::TempDir()) / "json_lines_log_test.jsonl";
+  const toonface::testing::TempDir dir;
+  const fs::path path = dir / "log.jsonl";
   { std::ofstream(path) << "left over from an earlier run\n"; }
   for (const auto flush : {JsonLinesLog::Flush::kAtClose, JsonLinesLog::Flush::kEveryLine}) {
     auto log = JsonLinesLog::open(path.string(), "the test log", flush);
@@ -47,7 +50,7 @@ TEST(JsonLinesLog, AFileThatCannotBeCreatedIsNamed) {
 
 // /dev/full takes the open but fails every write with ENOSPC: a full disk.
 TEST(JsonLinesLog, AFailedWriteIsReportedOnceThenByClose) {
-  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this machine";
+  ASSERT_TRUE(fs::exists("/dev/full")) << "this test needs Linux's /dev/full";
   for (const auto flush : {JsonLinesLog::Flush::kAtClose, JsonLinesLog::Flush::kEveryLine}) {
     auto log = JsonLinesLog::open("/dev/full", "the track log", flush);
     ASSERT_TRUE(log.ok()) << log.error().message;

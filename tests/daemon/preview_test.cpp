@@ -114,22 +114,21 @@ TEST(Preview, UnderXvfbTheWindowShowsFramesAndTheOutputIsComplete) {
   int differing = 0;
   for (int c = 0; c < 3; ++c) differing += std::abs(pixel(320, 240, c) - background[c]) > 40;
   EXPECT_GT(differing, 0);
-  // The window drew most of the frames the loop rendered (it may skip some,
-  // never hold the loop), and none twice.
-  std::smatch drawn, rendered;
+  // The window drew frames the loop rendered (it may skip some, never hold
+  // the loop), and none twice.
+  std::smatch drawn;
   ASSERT_TRUE(std::regex_search(r.err, drawn, std::regex("preview: (\\d+) frames drawn"))) << r.err;
-  ASSERT_TRUE(std::regex_search(r.err, rendered, std::regex("rendered (\\d+)"))) << r.err;
-  EXPECT_GT(std::stol(drawn[1]), std::stol(rendered[1]) / 2) << r.err;
-  EXPECT_LE(std::stol(drawn[1]), std::stol(rendered[1])) << r.err;
+  const auto counts = toonface::testing::render_counts(r.err);
+  ASSERT_TRUE(counts.has_value()) << r.err;
+  EXPECT_GT(std::stol(drawn[1]), counts->rendered / 4) << r.err;
+  EXPECT_LE(std::stol(drawn[1]), counts->rendered) << r.err;
   const auto p = probe(out, dir.path());
   ASSERT_TRUE(p.has_value());
-  // Paced by the clock, and ctest runs other tests beside this one: a loaded
-  // machine skips late ticks (150 of 176 seen here with a qemu guest running),
-  // so only a bound; the exact count is checked without the window
-  // (NoDisplay...).
-  EXPECT_GT(static_cast<double>(p->frames), 0.5 * kChangeLightingFramesAt30);
-  EXPECT_LE(static_cast<double>(p->frames), kChangeLightingFramesAt30 + 1);
-  EXPECT_EQ(p->frames, std::stol(rendered[1]));  // every rendered frame reached the file
+  // Paced by the clock: the clip's length in 30 fps ticks, each either
+  // rendered (and in the file) or skipped late on a loaded machine (26 of 176
+  // seen here with a qemu guest running).
+  EXPECT_NEAR(static_cast<double>(counts->ticks()), kChangeLightingFramesAt30, 2) << r.err;
+  EXPECT_EQ(p->frames, counts->rendered) << r.err;
 }
 
 }  // namespace

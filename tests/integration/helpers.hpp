@@ -3,6 +3,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,24 @@ inline double pearson(const std::vector<double>& a, const std::vector<double>& b
     sbb += (b[i] - mb) * (b[i] - mb);
   }
   return sab / std::sqrt(saa * sbb);
+}
+
+// The render loop's counts from the last end report in a log ("rendered R,
+// late ticks L", daemon/commands.cpp). Paced runs tick by the clock, so
+// R + L is the run's length in output frames whatever the machine's speed;
+// R alone is how many of them this machine managed.
+struct RenderCounts {
+  long rendered = 0;
+  long late_ticks = 0;
+  long ticks() const { return rendered + late_ticks; }
+};
+inline std::optional<RenderCounts> render_counts(const std::string& log) {
+  static const std::regex report("rendered (\\d+), late ticks (\\d+)");
+  std::optional<RenderCounts> last;
+  for (auto it = std::sregex_iterator(log.begin(), log.end(), report); it != std::sregex_iterator();
+       ++it)
+    last = RenderCounts{std::stol((*it)[1]), std::stol((*it)[2])};
+  return last;
 }
 
 // Lines of stderr that are toonface's own error lines ("toonface: ...").

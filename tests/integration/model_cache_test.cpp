@@ -1,6 +1,7 @@
 // Starting reads dlib's face detector from the cache it wrote the first time
 // (tracker/detector.cpp); a damaged cache is decoded again and rewritten.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,13 @@ namespace toonface::testing {
 namespace {
 
 namespace fs = std::filesystem;
+
+// A file's identity: a cache written again is renamed into place (new inode).
+ino_t inode_of(const fs::path& path) {
+  struct stat st {};
+  EXPECT_EQ(::stat(path.c_str(), &st), 0) << path;
+  return st.st_ino;
+}
 
 TEST(ModelCache, TrackImageWritesTheCachesAndGivesTheSameAnswerWithThemOrWithADamagedOne) {
   TOONFACE_REQUIRE_DATA(image, "landmarks/afw/1051618982_1.jpg");
@@ -25,14 +33,21 @@ TEST(ModelCache, TrackImageWritesTheCachesAndGivesTheSameAnswerWithThemOrWithADa
   ASSERT_TRUE(fs::exists(detector));
   const std::string written = read_file(detector);
   EXPECT_EQ(written.rfind("toonface frontal face detector cache 1, dlib ", 0), 0u);
-  int packs = 0;
+  fs::path pack;
   for (const auto& e : fs::directory_iterator(detector.parent_path()))
-    packs += e.path().extension() == ".tfpack";
-  EXPECT_EQ(packs, 1);
+    if (e.path().extension() == ".tfpack") {
+      EXPECT_TRUE(pack.empty()) << "two packed shape models: " << pack << ", " << e.path();
+      pack = e.path();
+    }
+  ASSERT_FALSE(pack.empty()) << "no packed shape model in " << detector.parent_path();
+  const ino_t detector_inode = inode_of(detector), pack_inode = inode_of(pack);
 
+  // The second start reads both caches and writes neither.
   const auto second = run(cmd, dir.path(), "second");
   ASSERT_EQ(second.exit_code, 0) << second.err;
   EXPECT_EQ(second.out, first.out);
+  EXPECT_EQ(inode_of(detector), detector_inode) << "a valid detector cache was written again";
+  EXPECT_EQ(inode_of(pack), pack_inode) << "a valid shape model cache was written again";
 
   {
     std::fstream f(detector, std::ios::in | std::ios::out | std::ios::binary);

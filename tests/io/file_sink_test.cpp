@@ -9,6 +9,7 @@
 #include "daemon/io/sink.hpp"
 #include "daemon/io/source.hpp"
 #include "tests/io/io_test_util.hpp"
+#include "tests/support/process.hpp"
 
 namespace toonface::io {
 namespace {
@@ -130,9 +131,11 @@ TEST(FileSink, UnwritableDirectoryIsErrorNamingThePath) {
 TEST(FileSink, RejectsOddSize) {
   SinkOptions options;
   options.width_px = 641;
-  auto sink = open_sink(OutputSpec{SinkKind::kFile, "/tmp/never_written.mp4"}, options);
+  const testing::TempDir dir;
+  const std::string path = dir / "never_written.mp4";
+  auto sink = open_sink(OutputSpec{SinkKind::kFile, path}, options);
   ASSERT_FALSE(sink.ok());
-  EXPECT_FALSE(std::filesystem::exists("/tmp/never_written.mp4"));
+  EXPECT_FALSE(std::filesystem::exists(path));
 }
 
 }  // namespace

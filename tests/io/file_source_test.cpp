@@ -133,8 +133,8 @@ TEST(FileSource, OddHeightAvi) {
 // with the picture still in place.
 TEST(FileSource, AStreamThatChangesSizeMidwayKeepsItsFirstSize) {
   TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
-  const auto dir = std::filesystem::path(::testing::TempDir()) / "size_change";
-  std::filesystem::create_directories(dir);
+  const testing::TempDir scratch;
+  const std::filesystem::path dir = scratch.path();
   const auto piece = [&](const char* name, const char* start_s, const char* size) {
     const auto r = toonface::testing::run(
         "ffmpeg -nostdin -hide_banner -loglevel error -y -ss " + std::string(start_s) + " -i " +
@@ -313,11 +313,9 @@ TEST(FileSource, TruncatedClipYieldsFramesThenEndsCleanlyOrWithError) {
     std::ofstream out(path, std::ios::binary);
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size() * 4 / 10));
   }
+  // The header and the first 40% are intact: it must open.
   auto source = open_file_source(path.string(), {});
-  if (!source.ok()) {
-    EXPECT_EQ(source.error().message.rfind(path.string() + ":", 0), 0u) << source.error().message;
-    return;
-  }
+  ASSERT_TRUE(source.ok()) << source.error().message;
   const ReadSummary summary = read_all(**source);
   std::printf("[ figures  ] truncated copy: %d frames, then %s\n", summary.frames,
               summary.error ? summary.error->c_str() : "clean end");

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
+#include <cstdint>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -75,19 +78,32 @@ TEST(FramePool, LeaseMayOutliveThePool) {
   lease.reset();
 }
 
+// No buffer is lent to two threads at once: each fills its lease with its
+// own mark, yields, and finds the mark intact before giving it back.
 TEST(FramePool, ConcurrentAcquireAndReleaseKeepsCount) {
-  FramePool pool(4, 64);
+  constexpr size_t kBytes = 64;
+  FramePool pool(4, kBytes);
+  std::atomic<int> acquired{0}, overwritten{0};
   std::vector<std::thread> threads;
   for (int t = 0; t < 4; ++t) {
-    threads.emplace_back([&pool] {
+    threads.emplace_back([&, mark = static_cast<std::uint8_t>(t + 1)] {
       for (int i = 0; i < 2000; ++i) {
         auto lease = pool.acquire();
-        if (lease) lease->data()[0] = 1;
+        if (!lease) continue;
+        ++acquired;
+        std::fill_n(lease->data(), kBytes, mark);
+        std::this_thread::yield();
+        if (std::any_of(lease->data(), lease->data() + kBytes,
+                        [mark](std::uint8_t b) { return b != mark; }))
+          ++overwritten;
       }
     });
   }
   for (auto& thread : threads) thread.join();
   EXPECT_EQ(pool.free_count(), 4);
+  // Each thread holds at most one lease at a time, so none is ever refused.
+  EXPECT_EQ(acquired.load(), 4 * 2000);
+  EXPECT_EQ(overwritten.load(), 0) << "a buffer was lent to two threads at once";
 }
 
 }  // namespace

@@ -11,21 +11,13 @@
 #include <vector>
 
 #include "common/image.hpp"
+#include "tests/support/process.hpp"
 
 namespace toonface::io::testing {
 
-// A fresh folder under the system temp dir, removed with its contents on destruction.
-class TempDir {
- public:
-  TempDir();
-  ~TempDir();
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
+// A fresh folder under the system temp dir, removed with its contents on
+// destruction (the one every test folder uses).
+using toonface::testing::TempDir;
 
 // A 640x480-style RGBA test card: dark gradient background and a white
 // 64x64 square whose top-left corner is at square_origin(k).

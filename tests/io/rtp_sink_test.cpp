@@ -148,6 +148,9 @@ TEST(RtpSink, LateReceiverWithoutSpropStartsDecodingWithinAGop) {
   const auto bare_sdp = f.dir.path() / "no_sprop.sdp";
   std::ofstream(bare_sdp) << sdp;
   Receiver receiver = start_receiver(f.dir.path(), bare_sdp.string(), "late");
+  // It joins when it binds: frames sent before that are not its to lose.
+  ASSERT_TRUE(wait_for_port(f.port, std::chrono::seconds(10)))
+      << "ffmpeg never bound UDP " << f.port << ": " << testing::read_text(receiver.log_path);
   stream_frames(**sink, kJoinAt, kLateFrames, origin);
   ASSERT_TRUE((*sink)->close().ok());
   receiver.process->wait(3000);  // then SIGINT: ffmpeg only gives up after 10 s without packets

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
+#include <optional>
 #include <thread>
 
 namespace toonface::daemon {
@@ -35,14 +38,24 @@ TEST(LatestSlot, LosslessDeliversEveryValueInOrder) {
   EXPECT_EQ(slot.dropped(), 0u);
 }
 
+// The blocked call runs in a thread that says when it is about to block;
+// 50 ms later it must still be blocked (a take() or publish() that returned
+// at once would show here), and close() must then free it.
 TEST(LatestSlot, CloseWakesAWaitingConsumerAndRefusesValues) {
   LatestSlot<int> slot(Handoff::kOverwrite);
-  std::thread closer([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    slot.close();
+  std::atomic<bool> taking{false}, returned{false};
+  std::optional<int> taken = 0;
+  std::thread consumer([&] {
+    taking = true;
+    taken = slot.take();
+    returned = true;
   });
-  EXPECT_EQ(slot.take(), std::nullopt);
-  closer.join();
+  while (!taking) std::this_thread::yield();
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_FALSE(returned) << "take() on an empty open slot returned without a value";
+  slot.close();
+  consumer.join();
+  EXPECT_EQ(taken, std::nullopt);
   EXPECT_FALSE(slot.publish(5));
   EXPECT_TRUE(slot.closed_and_empty());
 }
@@ -50,8 +63,15 @@ TEST(LatestSlot, CloseWakesAWaitingConsumerAndRefusesValues) {
 TEST(LatestSlot, CloseWakesABlockedLosslessProducer) {
   LatestSlot<int> slot(Handoff::kLossless);
   ASSERT_TRUE(slot.publish(1));
-  std::thread producer([&] { EXPECT_FALSE(slot.publish(2)); });
-  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::atomic<bool> publishing{false}, returned{false};
+  std::thread producer([&] {
+    publishing = true;
+    EXPECT_FALSE(slot.publish(2));
+    returned = true;
+  });
+  while (!publishing) std::this_thread::yield();
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_FALSE(returned) << "a lossless publish() into a full slot did not wait";
   slot.close();
   producer.join();
   EXPECT_EQ(slot.try_take(), 1);

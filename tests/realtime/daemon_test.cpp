@@ -27,6 +27,16 @@ bool started(const Process& daemon, int times) {
   return false;
 }
 
+// Waits (up to 30 s) until the daemon has logged `text`.
+bool logged(const Process& daemon, const std::string& text) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (daemon.err_so_far().find(text) != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
 TEST(Daemon, SigtermFinalizesTheFileAndSighupReloadsOrRefuses) {
   TOONFACE_REQUIRE_DATA(clip, "video/webcam/change_lighting.wmv");
   TempDir dir;
@@ -39,10 +49,11 @@ TEST(Daemon, SigtermFinalizesTheFileAndSighupReloadsOrRefuses) {
   // A broken config on reload is refused; the daemon keeps running.
   std::ofstream(config) << "[output]\nfps = -1\n";
   daemon.signal(SIGHUP);
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  EXPECT_TRUE(logged(daemon, "reload refused")) << daemon.err_so_far();
   // A good one with a new avatar setting is applied live.
   std::ofstream(config) << config_text(clip, out, "[avatar]\nlost_ease_s = 1.0\n");
   daemon.signal(SIGHUP);
+  EXPECT_TRUE(logged(daemon, "applied live")) << daemon.err_so_far();
   // Past the 88-frame clip's end (5.9 s), so the loop reopened it once.
   std::this_thread::sleep_for(std::chrono::milliseconds(6500));
   daemon.signal(SIGTERM);
@@ -56,9 +67,13 @@ TEST(Daemon, SigtermFinalizesTheFileAndSighupReloadsOrRefuses) {
   const auto p = probe(out, dir.path());
   ASSERT_TRUE(p.has_value()) << "the file did not play after SIGTERM";
   EXPECT_EQ(p->width, 640);
-  // About 7.2 s at 30 fps went out, at a constant rate whatever the 15 fps input.
-  EXPECT_GT(p->frames, 30 * 6);
-  EXPECT_LT(p->frames, 30 * 9);
+  // About 7.2 s of 30 fps ticks, whatever the 15 fps input; every frame the
+  // loop rendered reached the file (a slow machine renders fewer, and says so).
+  const auto counts = render_counts(r.err);
+  ASSERT_TRUE(counts.has_value()) << r.err;
+  EXPECT_GT(counts->ticks(), 30 * 6) << r.err;
+  EXPECT_LT(counts->ticks(), 30 * 9) << r.err;
+  EXPECT_EQ(p->frames, counts->rendered) << r.err;
 }
 
 // A tracker setting cannot change under a running tracker: the reload
@@ -99,8 +114,12 @@ TEST(Daemon, AFileWithoutLoopIsPlayedOnceAndTheDaemonStops) {
   EXPECT_NE(r.err.find("the input ended"), std::string::npos) << r.err;
   const auto p = probe(out, dir.path());
   ASSERT_TRUE(p.has_value()) << r.err;
-  EXPECT_GT(p->frames, 30 * 5);
-  EXPECT_LT(p->frames, 30 * 7);
+  // 5.9 s of 30 fps ticks, every rendered one in the file.
+  const auto counts = render_counts(r.err);
+  ASSERT_TRUE(counts.has_value()) << r.err;
+  EXPECT_GT(counts->ticks(), 30 * 5) << r.err;
+  EXPECT_LT(counts->ticks(), 30 * 7) << r.err;
+  EXPECT_EQ(p->frames, counts->rendered) << r.err;
 }
 
 TEST(Daemon, JournaldGetsSyslogPriorities) {
@@ -110,7 +129,8 @@ TEST(Daemon, JournaldGetsSyslogPriorities) {
   std::ofstream(config) << config_text(clip, dir / "o.mkv", "");
   Process daemon("env JOURNAL_STREAM=8:1234 " + toonface_exe() + " run --config " + config,
                  dir.path(), "daemon");
-  std::this_thread::sleep_for(std::chrono::seconds(3));
+  ASSERT_TRUE(started(daemon, 1)) << daemon.err_so_far();
+  std::this_thread::sleep_for(std::chrono::seconds(1));  // a few frames' worth of log
   daemon.signal(SIGTERM);
   const auto r = daemon.wait(std::chrono::seconds(30));
   EXPECT_EQ(r.exit_code, 0) << r.err;

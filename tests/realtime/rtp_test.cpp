@@ -35,7 +35,11 @@ TEST(Replay, RtpStreamIsDecodedByARealFfmpegStartedAtTheSameTime) {
   // What was sent: the same frames went to the mp4.
   const auto p = probe(mp4, dir.path());
   ASSERT_TRUE(p.has_value());
-  EXPECT_NEAR(static_cast<double>(p->frames), 342, 6);
+  // 11.4 s of 30 fps ticks; the mp4 holds every frame rendered.
+  const auto counts = render_counts(sent.err);
+  ASSERT_TRUE(counts.has_value()) << sent.err;
+  EXPECT_NEAR(static_cast<double>(counts->ticks()), 342, 6) << sent.err;
+  EXPECT_EQ(p->frames, counts->rendered) << sent.err;
   EXPECT_GE(decoded, static_cast<int>(0.9 * static_cast<double>(p->frames)))
       << "ffmpeg decoded " << decoded << " of " << p->frames << " frames";
 }

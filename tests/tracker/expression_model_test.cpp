@@ -10,6 +10,7 @@
 #include <iterator>
 
 #include "tests/support/data_dir.hpp"
+#include "tests/support/process.hpp"
 #include "tests/tracker/tracker_fixture.hpp"
 #include "tracker/emotion_model.hpp"
 #include "tracker/expression_training.hpp"
@@ -36,7 +37,8 @@ std::string damaged_copy(const std::string& source, const std::string& from, con
   const size_t at = text.find(from);
   EXPECT_NE(at, std::string::npos) << from;
   if (at != std::string::npos) text.replace(at, from.size(), to);
-  const std::string path = (fs::temp_directory_path() / name).string();
+  static const testing::TempDir dir;  // this process's, removed at exit
+  const std::string path = dir / name;
   std::ofstream(path) << text;
   return path;
 }
@@ -134,13 +136,32 @@ TEST(GenkiSamples, MirroredFeaturesAreTheMirrorImage) {
   EXPECT_LT(errors[errors.size() / 2], 0.05);
 }
 
+// score() on real held-out faces: above 50 exactly where the SVM says
+// smile, below where it says not, and never falling as the decision value
+// rises.
 TEST(SmileModel, ScoreIsFiftyAtTheBoundaryAndMonotonic) {
+  TOONFACE_REQUIRE_DATA(genki, "smile/genki4k/labels.txt");
   auto model = SmileModel::load(model_path("smile_svm.json"));
   ASSERT_TRUE(model.ok()) << model.error().message;
-  const double a = model->logistic_gain();
-  EXPECT_GT(a, 0);
-  // The calibration is a function of the decision value only.
-  EXPECT_NEAR(100.0 / (1.0 + std::exp(-a * 0.0)), 50.0, 1e-9);
+  std::vector<std::pair<double, double>> by_decision;  // (decision value, score)
+  for (const GenkiSample& s : genki_held_out())
+    by_decision.emplace_back(model->decision_value(s.features), model->score(s.features));
+  ASSERT_GE(by_decision.size(), 100u);
+  std::sort(by_decision.begin(), by_decision.end());
+  int smiles = 0;
+  for (size_t i = 0; i < by_decision.size(); ++i) {
+    const auto [d, score] = by_decision[i];
+    EXPECT_EQ(score > 50, d > 0) << "decision value " << d << ", score " << score;
+    smiles += d > 0;
+    if (i > 0) {
+      EXPECT_GE(score, by_decision[i - 1].second) << "decision value " << d;
+    }
+  }
+  // Both sides of the boundary are exercised, and the scale is used.
+  EXPECT_GT(smiles, 20);
+  EXPECT_LT(smiles, static_cast<int>(by_decision.size()) - 20);
+  EXPECT_LT(by_decision.front().second, 25);
+  EXPECT_GT(by_decision.back().second, 75);
 }
 
 TEST(SmileModel, RefusesAWrongVersion) {

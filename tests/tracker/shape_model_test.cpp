@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "tests/support/data_dir.hpp"
+#include "tests/support/process.hpp"
 #include "tracker/shape_smoother.hpp"
 
 namespace toonface::tracker {
@@ -158,9 +159,8 @@ TEST(ShapeModel, TrainedModelIsMirrorSymmetricAndCompact) {
 TEST(ShapeModel, SavedModelLoadsBackAndAWrongVersionIsRefusedNamingTheFile) {
   auto model = load_pdm(shipped_pdm());
   ASSERT_TRUE(model.ok()) << model.error().message;
-  const auto dir = std::filesystem::temp_directory_path() / "toonface_pdm_test";
-  std::filesystem::create_directories(dir);
-  const std::string path = (dir / "pdm.json").string();
+  const testing::TempDir dir;
+  const std::string path = dir / "pdm.json";
   ASSERT_TRUE(save_pdm(path, *model).ok());
   auto again = load_pdm(path);
   ASSERT_TRUE(again.ok()) << again.error().message;
@@ -172,7 +172,7 @@ TEST(ShapeModel, SavedModelLoadsBackAndAWrongVersionIsRefusedNamingTheFile) {
   const auto at = text.find("\"version\":1");
   ASSERT_NE(at, std::string::npos);
   text.replace(at, 11, "\"version\":2");
-  const std::string bad = (dir / "pdm_v2.json").string();
+  const std::string bad = dir / "pdm_v2.json";
   std::ofstream(bad) << text;
   auto refused = load_pdm(bad);
   ASSERT_FALSE(refused.ok());
@@ -184,7 +184,6 @@ TEST(ShapeModel, SavedModelLoadsBackAndAWrongVersionIsRefusedNamingTheFile) {
   refused = load_pdm(bad);
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.error().message.find("wrong format"), std::string::npos);
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

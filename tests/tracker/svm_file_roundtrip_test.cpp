@@ -7,6 +7,7 @@
 #include <random>
 
 #include "tests/support/data_dir.hpp"
+#include "tests/support/process.hpp"
 #include "tracker/emotion_model.hpp"
 #include "tracker/expression_features.hpp"
 #include "tracker/smile_model.hpp"
@@ -40,7 +41,8 @@ TEST(SvmFileRoundTrip, SmileModelSavesAndLoadsBackTheSame) {
   const auto original =
       SmileModel::load((testing::source_dir() / "models/smile_svm.json").string());
   ASSERT_TRUE(original.ok()) << original.error().message;
-  const fs::path copy = fs::temp_directory_path() / "toonface_smile_roundtrip.json";
+  const testing::TempDir dir;
+  const fs::path copy = dir / "smile_roundtrip.json";
   ASSERT_TRUE(original->save(copy.string()).ok());
   const auto loaded = SmileModel::load(copy.string());
   fs::remove(copy);
@@ -56,7 +58,8 @@ TEST(SvmFileRoundTrip, EmotionModelSavesAndLoadsBackTheSame) {
   const auto original =
       EmotionModel::load((testing::source_dir() / "models/emotion_svm.json").string());
   ASSERT_TRUE(original.ok()) << original.error().message;
-  const fs::path copy = fs::temp_directory_path() / "toonface_emotion_roundtrip.json";
+  const testing::TempDir dir;
+  const fs::path copy = dir / "emotion_roundtrip.json";
   ASSERT_TRUE(original->save(copy.string()).ok());
   const auto loaded = EmotionModel::load(copy.string());
   fs::remove(copy);

@@ -83,8 +83,10 @@ XDG_CACHE_HOME="$refs/cache" CACHE_DIRECTORY="" "$build/daemon/toonface" track-i
 # which matched the neutral render at yaw -25 better than any other.
 # face-poses.txt: "YAW FILE" a line, in the order of the refs' N.
 rm -f "$refs/face-poses.txt" "$refs"/ref-yaw-*.png "$refs"/ref-[0-9]-yaw-*.png
-if [[ " $tests " == *" all "* || " $tests " == *" face "* ]] &&
-  [ -f "$data/video/webcam/video14.wmv" ] && [ -f "$data/video/webcam/clm_reference/video14_pose.txt" ]; then
+if [[ " $tests " == *" all "* || " $tests " == *" face "* ]]; then
+  for f in video/webcam/video14.wmv video/webcam/clm_reference/video14_pose.txt; do
+    [ -f "$data/$f" ] || die "test data missing: $data/$f (the face test needs it; set TOONFACE_DATA)"
+  done
   : >"$refs/face-poses.txt.new"
   printf '[output]\ntargets = ["unused.mkv"]\n[avatar]\ncalibrate_s = 0.0\n' >"$refs/face.toml"
   n=0
