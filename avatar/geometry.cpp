@@ -42,6 +42,9 @@ bool point_in_triangle(Vec2 p, Vec2 a, Vec2 b, Vec2 c) {
 // ribbon keeps its width around corners. For a fold-back (a zero-area band
 // such as a closed mouth) the offset runs along the incoming edge, which
 // makes a cap at the fold.
+// Writes into `offsets_out` rather than returning a vector: the callers pass
+// the rasteriser's scratch buffers, reused for every stroke and fill of every
+// frame, so the render path does not allocate per stroke.
 void compute_offsets(std::span<const Vec2> pts, bool closed, std::vector<Vec2>& offsets_out) {
   const std::size_t n = pts.size();
   offsets_out.assign(n, Vec2{});
@@ -85,7 +88,9 @@ struct ClipPoint {
   double w[3];
 };
 
-// Keeps the part of `poly` on the inner side of the line a -> b.
+// Keeps the part of `poly` on the inner side of the line a -> b, using `out`
+// as the second buffer (swapped in): both are the caller's, reused for every
+// triangle of a fill, for the same reason as compute_offsets().
 void clip_against(std::vector<ClipPoint>& poly, std::vector<ClipPoint>& out, Vec2 a, Vec2 b,
                   double sign) {
   out.clear();

@@ -22,8 +22,8 @@ ShapeVector to_vector(const Landmarks& l) {
   return v;
 }
 
-// Centroid removed, RMS radius 1; returns the RMS radius it divided by.
-double normalise(ShapeVector& v) {
+// The shape with its centroid removed and its RMS radius scaled to 1.
+ShapeVector normalised(ShapeVector v) {
   double cx = 0, cy = 0;
   for (int i = 0; i < kLandmarkCount; ++i) cx += v[2 * i], cy += v[2 * i + 1];
   cx /= kLandmarkCount, cy /= kLandmarkCount;
@@ -35,7 +35,7 @@ double normalise(ShapeVector& v) {
   const double rms = std::sqrt(ss / kLandmarkCount);
   if (rms > 0)
     for (double& x : v) x /= rms;
-  return rms;
+  return v;
 }
 
 // Least-squares (a, b) with [a -b; b a] * from ~= to, both centred.
@@ -109,7 +109,7 @@ Result<PointDistributionModel> train_pdm(const std::vector<Landmarks>& shapes,
     aligned.push_back(to_vector(l));
     if (options.mirror) aligned.push_back(to_vector(mirrored(l)));
   }
-  for (ShapeVector& v : aligned) normalise(v);
+  for (ShapeVector& v : aligned) v = normalised(v);
 
   // Generalised Procrustes: align all to the mean, re-estimate, repeat.
   ShapeVector mean = aligned.front();
@@ -121,8 +121,7 @@ Result<PointDistributionModel> train_pdm(const std::vector<Landmarks>& shapes,
       for (int k = 0; k < kShapeDims; ++k) next[k] += v[k];
     }
     for (double& x : next) x /= static_cast<double>(aligned.size());
-    normalise(next);
-    mean = next;
+    mean = normalised(next);
   }
   // Procrustes leaves the mean's orientation arbitrary (it starts from the
   // first shape): turn it upright, eye line horizontal, so the model's axes

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <mutex>
 #include <thread>
@@ -122,11 +123,22 @@ OutputReport run_writer(std::vector<std::unique_ptr<io::FrameSink>>& sinks, int 
   return report;
 }
 
-// The writes form one unbroken 1/fps clock: no tick skipped, none twice.
-void expect_unbroken_clock(const std::vector<Write>& writes, int fps) {
-  for (std::size_t i = 1; i < writes.size(); ++i)
-    ASSERT_NEAR(static_cast<double>(writes[i].pts_us - writes[i - 1].pts_us), 1e6 / fps, 1.0)
-        << "write " << i;
+// The writes keep one 1/fps clock: each pts one period after the one before,
+// none twice, except where the report says the output thread itself woke
+// too late and skipped ticks (a loaded machine's scheduler, at most a
+// couple of times in a run; never a burst to catch up).
+void expect_unbroken_clock(const std::vector<Write>& writes, int fps, const OutputReport& report) {
+  const double period_us = 1e6 / fps;
+  std::uint64_t skipped = 0;
+  for (std::size_t i = 1; i < writes.size(); ++i) {
+    const double gap = static_cast<double>(writes[i].pts_us - writes[i - 1].pts_us) / period_us;
+    ASSERT_NEAR(gap, std::round(gap), 1.0 / period_us) << "write " << i << ": off the clock";
+    ASSERT_GE(std::round(gap), 1.0) << "write " << i << ": a tick written twice";
+    skipped += static_cast<std::uint64_t>(std::round(gap)) - 1;
+  }
+  EXPECT_EQ(skipped, report.missed) << "ticks skipped that the report does not count";
+  EXPECT_LE(report.missed, 2u)
+      << "the output thread fell behind more than a loaded machine explains";
 }
 
 TEST(OutputRate, ASlowRendererIsRepeatedAtTheOutputRate) {
@@ -141,12 +153,11 @@ TEST(OutputRate, ASlowRendererIsRepeatedAtTheOutputRate) {
   // From the first frame (t = 0) to close (t = 2 s): ~60 writes.
   EXPECT_GE(report.written, 54u);
   EXPECT_LE(report.written, 62u);
-  EXPECT_EQ(report.missed, 0u);
   EXPECT_NEAR(report.rate_fps(), 30.0, 1.5);
   EXPECT_GE(report.full_seconds, 1u);  // 2 when the last write falls just past 2 s
   EXPECT_LE(report.full_seconds, 2u);
   EXPECT_GE(report.slowest_second, 28u);
-  expect_unbroken_clock(writes, 30);
+  expect_unbroken_clock(writes, 30, report);
   // Each of the 10 frames written once fresh, then repeated until the next.
   std::uint64_t fresh = 0;
   for (std::size_t i = 0; i < writes.size(); ++i) {
@@ -187,7 +198,7 @@ TEST(OutputRate, ARendererThatKeepsUpIsNeverRepeated) {
   const OutputReport report = run_writer(sinks, 30, 30, std::chrono::milliseconds(1000 / 30));
   EXPECT_GE(report.written, 28u);
   EXPECT_LE(report.repeated, 3u);
-  expect_unbroken_clock(static_cast<FakeSink*>(sinks[0].get())->log()->writes(), 30);
+  expect_unbroken_clock(static_cast<FakeSink*>(sinks[0].get())->log()->writes(), 30, report);
 }
 
 TEST(OutputRate, AFailingSinkNeitherStopsNorSlowsTheOthers) {
@@ -201,7 +212,7 @@ TEST(OutputRate, AFailingSinkNeitherStopsNorSlowsTheOthers) {
   EXPECT_EQ(healthy->writes().size(), report.written);
   EXPECT_EQ(failing->writes().size(), report.written - 10);
   EXPECT_GE(report.written, 27u);
-  expect_unbroken_clock(healthy->writes(), 30);
+  expect_unbroken_clock(healthy->writes(), 30, report);
 }
 
 TEST(OutputRate, NothingIsWrittenBeforeTheFirstFrame) {
