@@ -46,10 +46,14 @@ Result<std::unique_ptr<FaceTracker>> FaceTracker::create(const TrackerSettings& 
   if (!(settings.min_confidence >= 0 && settings.min_confidence < 1)) {
     return Error{"tracker settings: min_confidence must be in [0, 1)"};
   }
-  Result<std::shared_ptr<const TrackerModels>> models = load_tracker_models(settings);
-  if (!models) return models.error();
+  // The cascades first, then the models: with the fitter's trees allocated
+  // after the cascades, a video fit measured 1.13-1.20 ms; allocated before,
+  // 1.31-1.42 ms (same machine code, `toonface eval -m 8`, alternating
+  // runs). Presumably where the heap puts the trees; not investigated further.
   Result<StillDetector> still = StillDetector::create(settings.box_mapping_path);
   if (!still) return still.error();
+  Result<std::shared_ptr<const TrackerModels>> models = load_tracker_models(settings);
+  if (!models) return models.error();
   return std::unique_ptr<FaceTracker>(
       new DlibFaceTracker(std::move(models).value(), std::move(still).value(), settings));
 }
