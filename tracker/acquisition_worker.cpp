@@ -1,7 +1,8 @@
 #include "tracker/acquisition_worker.hpp"
 
-#include <chrono>
 #include <cmath>
+
+#include "common/stopwatch.hpp"
 
 namespace toonface::tracker {
 
@@ -60,10 +61,9 @@ void AcquisitionWorker::run(std::stop_token stop) {
       scale = request_scale_;
       sequence = request_sequence_;
     }
-    const auto start = std::chrono::steady_clock::now();
+    const Stopwatch detect_time;
     const std::vector<FaceDetector::Scored> found = detector_.detect_scored(image, 0, kWeakScore);
-    const double detect_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    const double detect_ms = detect_time.elapsed_ms();
     const double s = 1.0 / scale;
     Answer answer{sequence, {}, detect_ms};
     for (const FaceDetector::Scored& f : found) {

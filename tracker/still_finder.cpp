@@ -1,22 +1,17 @@
 #include "tracker/still_finder.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "common/check.hpp"
+#include "common/stopwatch.hpp"
 #include "tracker/expression_measures.hpp"
 #include "tracker/fit_check.hpp"
 #include "tracker/shape_model.hpp"
 
 namespace toonface::tracker {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 // Where dlib's detector puts its box inside a tight face crop, as fractions
 // of the crop (assume_face): the medians over 356 GENKI-4K crops (OpenCV
@@ -81,9 +76,9 @@ std::vector<Face> StillFaceFinder::find_faces(const cv::Mat& gray, bool assume_f
 }
 
 Landmarks StillFaceFinder::timed_fit(const cv::Mat& gray, const cv::Rect& box) {
-  const auto start = Clock::now();
+  const Stopwatch timer;
   Landmarks l = models_->fitter.fit(gray, box);
-  timing_.landmarks_ms += ms_since(start);
+  timing_.landmarks_ms += timer.elapsed_ms();
   return l;
 }
 
@@ -132,9 +127,9 @@ Face StillFaceFinder::make_face(const cv::Mat& gray, const cv::Rect& box,
   Face face;
   face.box_px = box;
   face.landmarks = landmarks;
-  const auto start = Clock::now();
+  const Stopwatch timer;
   face.pose = head_pose(*models_, settings_, gray.size(), landmarks);
-  timing_.estimate_ms += ms_since(start);
+  timing_.estimate_ms += timer.elapsed_ms();
   return face;
 }
 

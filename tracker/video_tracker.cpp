@@ -1,20 +1,15 @@
 #include "tracker/video_tracker.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "common/check.hpp"
+#include "common/stopwatch.hpp"
 #include "tracker/expression_measures.hpp"
 
 namespace toonface::tracker {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 constexpr double kMinDetectWidthPx = 320.0;
 // A moved box further than this (share of the face's width, or relative
@@ -78,9 +73,9 @@ FaceState VideoTracker::track(const cv::Mat& gray, std::int64_t capture_time_us,
   } else {
     small = gray.clone();
   }
-  const auto flow_start = Clock::now();
+  const Stopwatch flow_time;
   FlowPyramid pyramid = flow_pyramid(small);
-  timing_.flow_ms += ms_since(flow_start);
+  timing_.flow_ms += flow_time.elapsed_ms();
   std::optional<Fit> fit;
   if (track_) {
     Fit next = follow(gray, pyramid, small_scale);
@@ -111,20 +106,20 @@ FaceState VideoTracker::track(const cv::Mat& gray, std::int64_t capture_time_us,
   state.confidence = fit->checked.confidence;
   state.face.box_px = fit->box_px;
   state.face.landmarks = smoothed;
-  const auto estimate_start = Clock::now();
+  const Stopwatch estimate_time;
   state.face.pose =
       neutral_pose_.apply(head_pose(*models_, settings_, gray.size(), state.face.landmarks));
   state.face.expression = expression_
                               ? expression_->estimate(gray, state.face.landmarks, state.face.pose)
                               : measure_expression(state.face.landmarks);
-  timing_.estimate_ms += ms_since(estimate_start);
+  timing_.estimate_ms += estimate_time.elapsed_ms();
   return state;
 }
 
 CheckedFit VideoTracker::fit_and_check(const cv::Mat& gray, const cv::Rect& box) {
-  const auto start = Clock::now();
+  const Stopwatch timer;
   Landmarks raw = models_->fitter.fit(gray, box);
-  timing_.landmarks_ms += ms_since(start);
+  timing_.landmarks_ms += timer.elapsed_ms();
   return check_fit(*models_, settings_.clamp_sigma, gray, std::move(raw));
 }
 
@@ -142,10 +137,10 @@ VideoTracker::Fit VideoTracker::follow(const cv::Mat& gray, const FlowPyramid& p
 cv::Rect VideoTracker::box_for_next_fit(const FlowPyramid& pyramid, double small_scale) {
   const cv::Rect shape_box = track_->from_shape.apply(landmark_bounds(track_->last_fit));
   if (previous_pyramid_.size != pyramid.size) return shape_box;
-  const auto start = Clock::now();
+  const Stopwatch timer;
   const std::optional<cv::Matx23d> m =
       face_motion(previous_pyramid_, pyramid, small_scale, track_->last_fit);
-  timing_.flow_ms += ms_since(start);
+  timing_.flow_ms += timer.elapsed_ms();
   if (!m) return shape_box;
   const cv::Rect moved = move_box(track_->box_px, *m);
   const double size_ratio = static_cast<double>(moved.width) / shape_box.width;
@@ -263,9 +258,9 @@ std::optional<VideoTracker::Fit> VideoTracker::reanchor(const cv::Mat& gray,
 
 std::optional<AcquisitionWorker::Answer> VideoTracker::take_answer() {
   if (!settings_.deterministic_acquisition) return worker_.poll();
-  const auto start = Clock::now();
+  const Stopwatch timer;
   auto answer = worker_.wait();
-  timing_.wait_ms += ms_since(start);
+  timing_.wait_ms += timer.elapsed_ms();
   return answer;
 }
 
