@@ -449,6 +449,18 @@ compliance_blame() { # PREFIX COMPLIANCE_OUTPUT
     esac
     echo "TFTEST INFO $1.remaining $test: $why"
   done
+  # And each failed check by its place in v4l2-compliance 1.22's source, the
+  # ones behind the tests above: a new failure inside a known test is not
+  # excused by the test's name.
+  sed -n 's/^[[:space:]]*fail: \([a-z0-9-]*\.cpp([0-9]*)\):.*/\1/p' "$2" | while read -r check; do
+    case "$check" in
+      "v4l2-compliance.cpp(680)" | "v4l2-compliance.cpp(736)") ;;       # QUERYCAP, unlimited opens
+      "v4l2-test-formats.cpp(327)" | "v4l2-test-formats.cpp(623)") ;;   # ENUM_FMT, G_FMT
+      "v4l2-test-formats.cpp(1290)") ;;                                 # G/S_PARM
+      "v4l2-test-buffers.cpp(355)" | "v4l2-test-buffers.cpp(483)" | "v4l2-test-buffers.cpp(612)") ;;  # REQBUFS
+      *) fail "$1.unexplained" "$check: a failed check that is not a known v4l2loopback limitation" ;;
+    esac
+  done
 }
 
 # 6. What browsers see: v4l2-ctl --all and v4l2-compliance on the virtual
