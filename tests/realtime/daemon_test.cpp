@@ -12,29 +12,31 @@ std::string config_text(const std::string& clip, const std::string& out, const s
          "\"\nrealtime = true\nloop = true\n[output]\ntargets = [\"" + out + "\"]\n" + extra;
 }
 
-// Waits (up to 30 s) until the daemon has logged "running" `times` times:
-// once per pipeline start.
-bool started(const Process& daemon, int times) {
+// Waits (up to 30 s) until the daemon's log so far satisfies `done`.
+template <typename Done>
+bool wait_for_log(const Process& daemon, Done done) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   while (std::chrono::steady_clock::now() < deadline) {
-    const std::string err = daemon.err_so_far();
-    int n = 0;
-    for (auto at = err.find("running"); at != std::string::npos; at = err.find("running", at + 1))
-      ++n;
-    if (n >= times) return true;
+    if (done(daemon.err_so_far())) return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   return false;
 }
 
-// Waits (up to 30 s) until the daemon has logged `text`.
+// Until the daemon has logged "running" `times` times: once per pipeline start.
+bool started(const Process& daemon, int times) {
+  return wait_for_log(daemon, [times](const std::string& err) {
+    int n = 0;
+    for (auto at = err.find("running"); at != std::string::npos; at = err.find("running", at + 1))
+      ++n;
+    return n >= times;
+  });
+}
+
+// Until the daemon has logged `text`.
 bool logged(const Process& daemon, const std::string& text) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (daemon.err_so_far().find(text) != std::string::npos) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return false;
+  return wait_for_log(
+      daemon, [&text](const std::string& err) { return err.find(text) != std::string::npos; });
 }
 
 TEST(Daemon, SigtermFinalizesTheFileAndSighupReloadsOrRefuses) {
