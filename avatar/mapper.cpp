@@ -83,10 +83,6 @@ void Mapper::calibrate(const Performance& p, double dt_s) {
   c.yaw += (p.yaw_deg - c.yaw) * w;
   c.pitch += (p.pitch_deg - c.pitch) * w;
   c.roll += (p.roll_deg - c.roll) * w;
-  c.smile += (p.smile_pct - c.smile) * w;
-  c.eye_open += (0.5 * (p.eye_open_left + p.eye_open_right) - c.eye_open) * w;
-  c.brow += (0.5 * (p.brow_left + p.brow_right) - c.brow) * w;
-  c.mouth_open += (p.mouth_open - c.mouth_open) * w;
   c.seconds += dt_s;
   if (c.seconds >= settings_.calibrate_s) c.done = true;
 }
@@ -103,21 +99,22 @@ RigParams Mapper::target_of(const Performance& p) const {
                            -s.max_pitch_deg, s.max_pitch_deg);
   r.roll_deg = std::clamp(apply(s.roll, p.roll_deg - (cal ? c.roll : 0), s.max_roll_deg),
                           -s.max_roll_deg, s.max_roll_deg);
-  r.smile = std::clamp(apply(s.smile, (p.smile_pct - (cal ? c.smile : 0)) / 100.0, 1.0), 0.0, 1.0);
-  // Eyes: the neutral opening reads as fully open; the channel maps the
-  // closing (1 - open) so a dead zone ignores small squints.
-  const double eye_scale = cal && c.eye_open > 0.05 ? 1.0 / c.eye_open : 1.0;
+  // Absolute: the smile model's 0..100 means the same for everyone.
+  r.smile = std::clamp(apply(s.smile, p.smile_pct / 100.0, 1.0), 0.0, 1.0);
+  // Eyes: the tracker's openness is already relative to this user's open
+  // eye (1 = as open as usual); the channel maps the closing (1 - open) so a
+  // dead zone ignores small squints.
   auto eye = [&](double v) {
     if (!p.eyes_trusted) return 1.0;
-    const double closing = 1.0 - std::min(1.0, v * eye_scale);
+    const double closing = 1.0 - std::clamp(v, 0.0, 1.0);
     return std::clamp(1.0 - apply(s.eye_open, closing, 1.0), 0.0, 1.0);
   };
   r.eye_open_left = eye(p.eye_open_left);
   r.eye_open_right = eye(p.eye_open_right);
-  r.brow_left = std::clamp(apply(s.brow, p.brow_left - (cal ? c.brow : 0), 1.0), 0.0, 1.0);
-  r.brow_right = std::clamp(apply(s.brow, p.brow_right - (cal ? c.brow : 0), 1.0), 0.0, 1.0);
-  r.mouth_open =
-      std::clamp(apply(s.mouth_open, p.mouth_open - (cal ? c.mouth_open : 0), 1.0), 0.0, 1.0);
+  // Brows and mouth: the tracker measures them above this user's rest.
+  r.brow_left = std::clamp(apply(s.brow, p.brow_left, 1.0), 0.0, 1.0);
+  r.brow_right = std::clamp(apply(s.brow, p.brow_right, 1.0), 0.0, 1.0);
+  r.mouth_open = std::clamp(apply(s.mouth_open, p.mouth_open, 1.0), 0.0, 1.0);
   return r;
 }
 

@@ -1,8 +1,13 @@
 // From what the tracker measured to what the rig shows.
 //
 // The mapper knows nothing of landmarks: the daemon fills a Performance from
-// the tracker's FaceState. Per channel: neutral calibration (the first
-// seconds of tracking, or on request), then dead zone, gain, curve and clamp.
+// the tracker's FaceState. Per channel: for the pose, the user's resting
+// head pose is subtracted (the first seconds of tracking, or on request);
+// then dead zone, gain, curve and clamp. The expression channels arrive
+// already relative to this user where people differ (the tracker's eye,
+// brow and mouth baselines) or absolute where a model trained on many people
+// scores them (the smile): subtracting a neutral taken from the first
+// seconds would erase the grin of someone who grins from the start.
 // Between tracked samples it interpolates, so a 15 fps camera drives a
 // smooth 30 fps avatar; it eases to a neutral pose when the face is lost and
 // back when it returns; and it adds idle life: blinks when the eyes are not
@@ -33,18 +38,19 @@ struct Performance {
   double yaw_deg = 0;
   double pitch_deg = 0;
   double roll_deg = 0;
-  double smile_pct = 0;  // 0 (neutral) .. 100 (laugh), as the tracker gives it
-  double eye_open_left = 1;
+  double smile_pct = 0;  // 0 (neutral) .. 100 (laugh), absolute, as the tracker gives it
+  // The rest are relative to this user's rest (the tracker's baselines):
+  double eye_open_left = 1;  // 1 as open as usual .. 0 closed
   double eye_open_right = 1;
   bool eyes_trusted = true;  // false e.g. behind glasses: blink automatically
-  double brow_left = 0;
+  double brow_left = 0;      // 0 at rest .. 1 fully raised
   double brow_right = 0;
-  double mouth_open = 0;
+  double mouth_open = 0;  // 0 at rest .. 1 wide open
 };
 
 // y = clamp(sign(x) * scale * (gain * max(0, |x| - dead_zone) / scale)^curve)
-// where x is the value minus its calibrated neutral and scale is the
-// channel's full range (max_*_deg for angles, 1 otherwise).
+// where x is the value (minus the resting pose, for the angles) and scale is
+// the channel's full range (max_*_deg for angles, 1 otherwise).
 struct ChannelMap {
   double gain = 1;
   double dead_zone = 0;
@@ -60,8 +66,8 @@ struct MapperSettings {
   double max_yaw_deg = 40;
   double max_pitch_deg = 30;
   double max_roll_deg = 40;
-  // Seconds of tracking averaged into the neutral face (0: no calibration:
-  // the tracker's zero is neutral).
+  // Seconds of tracking averaged into the resting head pose (0: no
+  // calibration: the tracker's zero is the rest pose).
   double calibrate_s = 0;
   // eye_open maps the closing (1 - openness relative to neutral): its
   // dead zone ignores small squints, its min/max bound the closing.
@@ -91,8 +97,8 @@ class Mapper {
   // Takes effect at the next update; changed filter settings restart the
   // filters from the next sample.
   void set_settings(const MapperSettings& settings);
-  // Starts a new neutral calibration over the next calibrate_s seconds of
-  // tracking.
+  // Starts a new resting-pose calibration over the next calibrate_s seconds
+  // of tracking.
   void recalibrate();
   bool calibrated() const { return calibration_.done; }
   // 0 = fully neutral, 1 = fully following the face.
@@ -102,7 +108,7 @@ class Mapper {
   struct Calibration {
     bool done = false;
     double seconds = 0;
-    double yaw = 0, pitch = 0, roll = 0, smile = 0, eye_open = 0, brow = 0, mouth_open = 0;
+    double yaw = 0, pitch = 0, roll = 0;
     int samples = 0;
   };
   RigParams target_of(const Performance& p) const;

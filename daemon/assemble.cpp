@@ -47,7 +47,7 @@ tracker::TrackerSettings tracker_settings(const TrackerConfig& tracker) {
   tracker::TrackerSettings settings;
   settings.shape_model_path = tracker.shape_model_path;
   settings.pose_model_path = tracker.pose_model_path;
-  settings.detect_scale = tracker.detect_scale;
+  settings.min_face_px = tracker.min_face_px;
   settings.smile_model_path = tracker.smile_model_path;
   settings.emotion_model_path = tracker.emotion_model_path;
   settings.pdm_path = tracker.pdm_model_path;

@@ -2,14 +2,18 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "common/pinned_runs.hpp"
 #include "daemon/assemble.hpp"
 #include "daemon/commands.hpp"
+#include "daemon/io/frame.hpp"
+#include "daemon/io/source.hpp"
 #include "daemon/logging.hpp"
 
 namespace toonface::daemon {
@@ -19,6 +23,53 @@ namespace fs = std::filesystem;
 
 void print_stage(const char* name, const StageTimes& times) {
   std::printf("  %-10s %9.2f %9.2f %7zu\n", name, times.median_ms(), times.p99_ms(), times.count());
+}
+
+// The track thread's cost per frame (grey conversion + track(), less any
+// wait for the detector's worker) on the clip scaled to the sizes webcams
+// deliver: what decides whether 720p and 1080p stay real time.
+struct SizeCost {
+  cv::Size size;
+  StageTimes per_frame;
+  int tracked = 0, frames = 0;
+};
+Result<std::vector<SizeCost>> cost_by_size(const std::string& clip, const Config& config) {
+  auto source = io::open_file_source(clip, io::FileSourceOptions{});
+  if (!source.ok()) return source.error();
+  const io::SourceInfo info = source.value()->info();
+  io::FramePool pool(2, static_cast<std::size_t>(info.width_px) * info.height_px * 3);
+  std::vector<cv::Mat> bgr_frames;
+  std::vector<std::int64_t> time_us;
+  for (;;) {
+    auto read = source.value()->read(pool);
+    if (!read.ok()) return read.error();
+    if (!read.value()) break;
+    const io::Frame& f = *read.value();
+    bgr_frames.push_back(cv::Mat(f.height_px, f.width_px, CV_8UC3, f.pixels.data(),
+                                 static_cast<std::size_t>(f.stride_bytes))
+                             .clone());
+    time_us.push_back(f.capture_time_us);
+  }
+  std::vector<SizeCost> costs;
+  for (const cv::Size size : {cv::Size(640, 480), cv::Size(1280, 720), cv::Size(1920, 1080)}) {
+    auto face_tracker = tracker::FaceTracker::create(tracker_settings(config.tracker));
+    if (!face_tracker.ok()) return face_tracker.error();
+    SizeCost cost{size, {}, 0, 0};
+    cv::Mat bgr, gray;
+    for (size_t i = 0; i < bgr_frames.size(); ++i) {
+      cv::resize(bgr_frames[i], bgr, size, 0, 0, cv::INTER_LINEAR);
+      const auto start = std::chrono::steady_clock::now();
+      cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+      cost.tracked += (*face_tracker)->track(gray, time_us[i], i).tracked;
+      const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count();
+      cost.per_frame.add_ms(ms - (*face_tracker)->last_timing().wait_ms);
+      ++cost.frames;
+    }
+    costs.push_back(std::move(cost));
+  }
+  return costs;
 }
 
 }  // namespace
@@ -141,6 +192,15 @@ int run_bench(const BenchArgs& args) {
   print_stage("track", track);  // the whole track() call
   print_stage("render", render);
   print_stage("encode", encode);
+  auto by_size = cost_by_size(args.input, config);
+  if (!by_size.ok()) {
+    std::fprintf(stderr, "toonface: %s\n", by_size.error().message.c_str());
+    return kExitFailure;
+  }
+  std::printf("  track thread per frame (grey + track(), the detector's worker not waited for):\n");
+  for (const SizeCost& c : by_size.value())
+    std::printf("  %4dx%-4d  median %.2f ms, p99 %.2f ms (tracked %d/%d)\n", c.size.width,
+                c.size.height, c.per_frame.median_ms(), c.per_frame.p99_ms(), c.tracked, c.frames);
   std::printf(
       "  end-to-end: %llu source frames -> %llu output frames in %.2f s: %.1f output fps "
       "(%.1f source fps)\n\n",

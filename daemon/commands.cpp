@@ -258,7 +258,13 @@ int run_daemon(const RunArgs& args) {
         quit = true;
         control.stop = true;
       },
-      reload);
+      reload,
+      [&] {
+        control.recalibrations.fetch_add(1);
+        spdlog::info(
+            "recalibrating: the user's rest (eyes, brows, mouth, head pose) is "
+            "estimated again from the next frames");
+      });
   // One window for the daemon's life, across pipeline restarts on reload.
   const std::unique_ptr<Preview> preview = open_preview(args.preview, config.output);
   std::optional<JsonLinesLog> track_log;

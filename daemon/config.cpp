@@ -260,8 +260,15 @@ Result<LoadedConfig> validate_config(Config config, const std::string& origin) {
     return Error{key_error(origin, "output.v4l2_format", "must be \"yuyv\" or \"i420\"")};
 
   TrackerConfig& tr = config.tracker;
-  if (!(tr.detect_scale > 0.05 && tr.detect_scale <= 1.0))
-    return Error{key_error(origin, "tracker.detect_scale", "must be in (0.05, 1]")};
+  if (!(tr.min_face_px >= 20 && tr.min_face_px <= 2000))
+    return Error{key_error(origin, "tracker.min_face_px", "must be 20..2000")};
+  if (tr.deprecated_detect_scale) {
+    loaded.adjustments.push_back(
+        "tracker.detect_scale: no longer used (ignored); faces are searched down to "
+        "tracker.min_face_px = " +
+        std::to_string(static_cast<int>(tr.min_face_px)) + " px at any frame size");
+    tr.deprecated_detect_scale.reset();
+  }
   if (tr.pose_estimator != "pnp" && tr.pose_estimator != "geometric")
     return Error{key_error(origin, "tracker.pose_estimator", "must be \"pnp\" or \"geometric\"")};
   for (const auto& [key, value] : {std::pair{"tracker.rigid_min_cutoff_hz", tr.rigid_min_cutoff_hz},
@@ -366,7 +373,9 @@ Result<LoadedConfig> parse_config(const std::string& toml_text, const std::strin
     TableReader r(section("tracker"), "tracker", origin);
     config.tracker.shape_model_path = r.get("shape_model", config.tracker.shape_model_path);
     config.tracker.pose_model_path = r.get("pose_model", config.tracker.pose_model_path);
-    config.tracker.detect_scale = r.get("detect_scale", config.tracker.detect_scale);
+    config.tracker.min_face_px = r.get("min_face_px", config.tracker.min_face_px);
+    if (const double old = r.get("detect_scale", -1.0); old != -1.0)
+      config.tracker.deprecated_detect_scale = old;
     TrackerConfig& t = config.tracker;
     t.smile_model_path = r.get("smile_model", t.smile_model_path);
     t.emotion_model_path = r.get("emotion_model", t.emotion_model_path);

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,7 +48,12 @@ struct OutputConfig {
 struct TrackerConfig {
   std::string shape_model_path;  // dlib 68-point model
   std::string pose_model_path;   // models/pose_geometric.json
-  double detect_scale = 0.5;
+  // The smallest face the acquisition looks for, frame pixels (any frame
+  // size): tracker/face_search.hpp.
+  double min_face_px = 40;
+  // The old fixed detection scale: read so that a config that still sets it
+  // loads (with a warning); it has no effect.
+  std::optional<double> deprecated_detect_scale;
   std::string smile_model_path;              // models/smile_svm.json
   std::string emotion_model_path;            // models/emotion_svm.json
   std::string pdm_model_path;                // models/pdm_68.json (shape model)

@@ -183,7 +183,10 @@ std::vector<FaceState> track_all(tracker::FaceTracker& t, const Frames& frames) 
   return out;
 }
 
-// The naive loop: detect (frame at the tracker's detect scale) and predict on
+// The naive loop at the tracker's old fixed detection scale.
+constexpr double kNaiveScale = 0.5;
+
+// The naive loop: detect (frame at kNaiveScale) and predict on
 // every frame, nothing carried over. scale 1: dlib's own webcam example
 // (webcam_face_pose_ex: the HOG detector on the full frame, then the
 // predictor).
@@ -212,7 +215,7 @@ std::optional<Naive> make_naive() {
     fail(fitter.error().message);
     return std::nullopt;
   }
-  return Naive{tracker::FaceDetector(), std::move(fitter).value(), default_settings().detect_scale};
+  return Naive{tracker::FaceDetector(), std::move(fitter).value(), kNaiveScale};
 }
 
 struct Annotated {
@@ -451,6 +454,9 @@ std::optional<double> clm_success(const fs::path& fp) {
   return n ? std::optional(static_cast<double>(ok) / n) : std::nullopt;
 }
 
+// Issue 14: every shared clip and the small-face clips made from video14,
+// against plain dlib's per-frame detection (its HOG on the whole frame
+// upsampled once, as dlib's own examples run it).
 void coverage_measure(const std::string& root) {
   std::vector<fs::path> clips;
   for (const char* dir : {"video/webcam", "video/ytf"}) {
@@ -460,31 +466,80 @@ void coverage_measure(const std::string& root) {
         clips.push_back(e.path());
   }
   std::sort(clips.begin(), clips.end());
-  auto naive = make_naive();
-  if (!naive) return;
-  long total = 0, total_ours = 0, total_naive = 0;
+  tracker::PlainDlib plain;
+  long total = 0, total_ours = 0, total_plain = 0;
+  int below = 0;
+  auto score = [&](const std::string& name, const std::vector<cv::Mat>& gray,
+                   const std::vector<std::int64_t>& time_us, const std::string& clm, bool made) {
+    auto t = make(default_settings());
+    if (!t) return;
+    int ours = 0, base = 0;
+    for (size_t i = 0; i < gray.size(); ++i) ours += t->track(gray[i], time_us[i], i).tracked;
+    for (const cv::Mat& g : gray) base += plain.finds_face(g);
+    const size_t n = gray.size();
+    total += static_cast<long>(n), total_ours += ours, total_plain += base;
+    const bool ok = ours >= base && (!made || ours >= 0.95 * static_cast<double>(n));
+    below += !ok;
+    std::printf("[6] coverage %-44s ours %5.1f%%  | plain dlib %5.1f%%  CLM success %-6s %s\n",
+                name.c_str(), 100.0 * ours / n, 100.0 * base / n, clm.c_str(),
+                ok ? "ok" : (made ? "below goal (>= plain dlib, >= 95%)" : "below plain dlib"));
+    std::fflush(stdout);
+  };
   for (const fs::path& clip : clips) {
     auto frames = read_frames(clip.string());
     if (!frames.ok()) {
       fail(frames.error().message);
       continue;
     }
-    auto t = make(default_settings());
-    if (!t) return;
-    int ours = 0, base = 0;
-    for (const auto& s : track_all(*t, *frames)) ours += s.tracked;
-    for (const cv::Mat& g : frames->gray) base += naive->run(g).has_value();
-    const size_t n = frames->gray.size();
-    total += n, total_ours += ours, total_naive += base;
     const auto clm =
         clm_success(clip.parent_path() / "clm_reference" / (clip.stem().string() + "_fp.txt"));
-    std::printf("[6] coverage %-40s ours %5.1f%%  | naive detect+predict %5.1f%%  CLM success %s\n",
-                clip.filename().c_str(), 100.0 * ours / n, 100.0 * base / n,
-                clm ? (std::to_string(100 * *clm).substr(0, 5) + "%").c_str() : "n/a");
+    score(clip.filename().string(), frames->gray, frames->time_us,
+          clm ? (std::to_string(100 * *clm).substr(0, 5) + "%") : "n/a", false);
+    if (clip.filename() == "video14.wmv") {
+      for (const tracker::MadeClip& made : tracker::small_face_clips(frames->gray))
+        score("video14 at " + made.name, made.gray, frames->time_us, "n/a", true);
+    }
   }
-  std::printf("[6] coverage all %ld frames: ours %.1f%%  | naive %.1f%%\n", total,
-              100.0 * total_ours / total, 100.0 * total_naive / total);
+  std::printf(
+      "[6] coverage all %ld frames: ours %.1f%%  | plain dlib %.1f%%; %d clip(s) below "
+      "the goal (>= plain dlib on every clip, >= 95%% on the made ones)\n",
+      total, 100.0 * total_ours / total, 100.0 * total_plain / total, below);
   std::fflush(stdout);
+}
+
+// Issue 14: how long a live tracker takes to find a face that is there from
+// the first frame (frames paced like a camera, the detector in its worker),
+// on each small-face clip made from video14.
+void first_track_measure(const std::string& root) {
+  auto frames = read_frames(root + "/video/webcam/video14.wmv");
+  if (!frames.ok()) return fail(frames.error().message);
+  tracker::TrackerSettings live = default_settings();
+  live.deterministic_acquisition = false;
+  using Clock = std::chrono::steady_clock;
+  const auto period = std::chrono::microseconds(static_cast<long>(1e6 / frames->fps));
+  for (const tracker::MadeClip& made : tracker::small_face_clips(frames->gray)) {
+    std::vector<double> after_ms;
+    for (int run = 0; run < 3; ++run) {
+      auto t = make(live);
+      if (!t) return;
+      const auto start = Clock::now();
+      auto next = start;
+      std::optional<double> found_ms;
+      for (size_t i = 0; i < made.gray.size() && !found_ms; ++i) {
+        std::this_thread::sleep_until(next);
+        next += period;
+        if (t->track(made.gray[i], frames->time_us[i], i).tracked)
+          found_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+      }
+      after_ms.push_back(found_ms.value_or(-1));
+    }
+    std::printf(
+        "[9] first tracked frame, live, video14 at %-24s %s ms after the first frame "
+        "(3 runs: %.0f, %.0f, %.0f)  goal <= 500 ms on 1920x1080\n",
+        made.name.c_str(), std::to_string(static_cast<int>(median(after_ms))).c_str(), after_ms[0],
+        after_ms[1], after_ms[2]);
+    std::fflush(stdout);
+  }
 }
 
 }  // namespace
@@ -589,10 +644,9 @@ void speed_measure(const std::string& root) {
       "[8]   | naive loop at detect scale %.2f: median %.2f ms, p99 %.2f ms -> %.1fx\n"
       "[8]   | dlib's webcam example loop (full frame): median %.2f ms, p99 %.2f ms -> %.1fx"
       "  goal >= 10x, p99 < 33 ms\n",
-      median(ours), percentile(ours, 0.99), tracked, frames->gray.size(),
-      default_settings().detect_scale, median(base), percentile(base, 0.99),
-      median(base) / median(ours), median(example), percentile(example, 0.99),
-      median(example) / median(ours));
+      median(ours), percentile(ours, 0.99), tracked, frames->gray.size(), kNaiveScale, median(base),
+      percentile(base, 0.99), median(base) / median(ours), median(example),
+      percentile(example, 0.99), median(example) / median(ours));
   std::printf("[8] tracked frames' stages (median ms): fit %.2f, flow %.2f, pose+expression %.2f\n",
               median(fit_ms), median(flow_ms), median(estimate_ms));
   std::fflush(stdout);
@@ -624,6 +678,7 @@ int run_eval(const EvalArgs& args) {
   if (on(6)) coverage_measure(root);
   if (on(7)) loss_measure(root);
   if (on(8)) speed_measure(root);
+  if (on(9)) first_track_measure(root);
   return kExitOk;
 }
 

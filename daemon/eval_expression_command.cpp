@@ -116,6 +116,44 @@ int run_eval_expression(const EvalExpressionArgs& args) {
   std::printf("smile per face (features + SVM): median %.3f ms (goal < 0.5 ms)\n",
               median(costs->smile_ms));
 
+  {
+    auto rest = tracker::measure_population_rest(genki, **face_tracker);
+    if (!rest) return fail(rest.error().message);
+    const tracker::RawMeasures& m = rest->medians;
+    const tracker::RawMeasures shipped = tracker::NeutralCalibration::population_neutral();
+    std::printf(
+        "population rest (GENKI-4K non-smiling, |yaw| < 20, every 5th file, %d faces): eye "
+        "aspect %.3f %.3f, brows %.3f %.3f, mouth gap %.3f, mouth width %.3f | in the code %.3f "
+        "%.3f, %.3f %.3f, %.3f, %.3f\n",
+        rest->faces, m.ear_left, m.ear_right, m.brow_left, m.brow_right, m.mouth_gap, m.mouth_width,
+        shipped.ear_left, shipped.ear_right, shipped.brow_left, shipped.brow_right,
+        shipped.mouth_gap, shipped.mouth_width);
+  }
+  {
+    // The avatar's channels as a still gives them: the trackers above run
+    // without the expression models (the models' own figures).
+    tracker::TrackerSettings with_models = settings;
+    with_models.smile_model_path = smile_path;
+    with_models.emotion_model_path = fs::exists(emotion_path) ? emotion_path : std::string();
+    auto channel_tracker = tracker::FaceTracker::create(with_models);
+    if (!channel_tracker) return fail(channel_tracker.error().message);
+    for (const tracker::CkFit fit :
+         {tracker::CkFit::kDetectorFirst, tracker::CkFit::kCropIsTheFace}) {
+      auto channels = tracker::evaluate_ck_channels(ck, **channel_tracker, fit);
+      if (!channels) return fail(channels.error().message);
+      const tracker::CkChannelEvaluation& c = *channels;
+      std::printf(
+          "channels on CK+48 (48 px crops enlarged to 256 px; %d pictures, %d fitted in a "
+          "detector's box, %d with the crop taken as the face%s): brow separates surprise (%d) "
+          "from happy, sadness, anger, disgust, contempt (%d) with AUC %.3f (goal >= 0.90); smile "
+          "separates happy (%d) from the rest (%d) with AUC %.3f (goal >= 0.95)\n",
+          c.pictures, c.fitted_in_detector_box, c.pictures - c.fitted_in_detector_box,
+          fit == tracker::CkFit::kCropIsTheFace ? ", as --assume-face" : "", c.brow_positives,
+          c.brow_negatives, c.brow_surprise_auc, c.smile_positives, c.smile_negatives,
+          c.smile_happy_auc);
+    }
+  }
+
   if (!fs::exists(emotion_path)) {
     std::printf("emotions: %s missing, skipped\n", emotion_path.c_str());
     return kExitOk;

@@ -147,8 +147,8 @@ int main(int argc, char** argv) {
   td::EvalArgs eval;
   auto* eval_cmd = app.add_subcommand("eval", "Print the tracker's measures with their baselines");
   eval_cmd->add_option("--data", eval.data_dir, "The shared data folder (default ../shared/data)");
-  eval_cmd->add_option("--measure,-m", eval.measures, "Only these measures (1..8)")
-      ->check(CLI::Range(1, 8));
+  eval_cmd->add_option("--measure,-m", eval.measures, "Only these measures (1..9)")
+      ->check(CLI::Range(1, 9));
   eval_cmd->add_option("--config", eval.config_path, "Measure the [tracker] settings of this file");
   eval_cmd->add_option("--afw-every", eval.afw_every, "Use every n-th AFW face")
       ->check(CLI::Range(1, 337));

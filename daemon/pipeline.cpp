@@ -137,9 +137,15 @@ struct TrackResult {
 
 void track_loop(tracker::FaceTracker& face_tracker, LatestSlot<io::Frame>& frames,
                 LatestSlot<tracker::FaceState>& states, TrackResult& result,
-                const std::function<void(const tracker::FaceState&)>& state_tap) {
+                const std::function<void(const tracker::FaceState&)>& state_tap,
+                const std::atomic<std::uint64_t>& recalibrations) {
   cv::Mat gray;
+  std::uint64_t recalibrated = recalibrations.load();
   while (auto frame = frames.take()) {
+    if (const std::uint64_t asked = recalibrations.load(); asked != recalibrated) {
+      recalibrated = asked;
+      face_tracker.recalibrate();
+    }
     tracker::FaceState state;
     {
       ScopedTimer timer(&result.track);
@@ -207,10 +213,12 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
   std::jthread capture_thread([&] {
     capture_loop(std::move(parts.source), parts.reopen, options, control, frames, end, capture);
   });
-  std::jthread track_thread(
-      [&] { track_loop(*parts.tracker, frames, states, track, options.state_tap); });
+  std::jthread track_thread([&] {
+    track_loop(*parts.tracker, frames, states, track, options.state_tap, control.recalibrations);
+  });
 
   avatar::Mapper mapper(options.mapper);
+  std::uint64_t mapper_recalibrated = control.recalibrations.load();
   const double period_s = 1.0 / options.output_fps;
   const auto period =
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period_s));
@@ -307,6 +315,10 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
         mapper.set_settings(*control.pending_mapper);
         control.pending_mapper.reset();
       }
+    }
+    if (const std::uint64_t asked = control.recalibrations.load(); asked != mapper_recalibrated) {
+      mapper_recalibrated = asked;
+      mapper.recalibrate();
     }
     const avatar::RigParams params =
         mapper.update(performance_of(current), period_s * static_cast<double>(ticks_advanced));

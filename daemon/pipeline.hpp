@@ -75,6 +75,9 @@ struct PipelineOptions {
 // Shared between the render loop and whoever steers it (signal handling).
 struct PipelineControl {
   std::atomic<bool> stop{false};
+  // Bumped to ask for a new calibration of the user's rest (SIGUSR1): the
+  // track thread and the render loop each act once per bump.
+  std::atomic<std::uint64_t> recalibrations{0};
   // A new mapper setting to apply at the next tick (config reload).
   std::mutex mutex;
   std::optional<avatar::MapperSettings> pending_mapper;

@@ -15,6 +15,7 @@ sigset_t control_set() {
   sigaddset(&set, SIGTERM);
   sigaddset(&set, SIGINT);
   sigaddset(&set, SIGHUP);
+  sigaddset(&set, SIGUSR1);
   sigaddset(&set, SIGUSR2);
   return set;
 }
@@ -26,8 +27,10 @@ void block_control_signals() {
   TOONFACE_CHECK(pthread_sigmask(SIG_BLOCK, &set, nullptr) == 0, "pthread_sigmask failed");
 }
 
-SignalWatcher::SignalWatcher(std::function<void()> on_stop, std::function<void()> on_reload) {
-  thread_ = std::thread([on_stop = std::move(on_stop), on_reload = std::move(on_reload)] {
+SignalWatcher::SignalWatcher(std::function<void()> on_stop, std::function<void()> on_reload,
+                             std::function<void()> on_recalibrate) {
+  thread_ = std::thread([on_stop = std::move(on_stop), on_reload = std::move(on_reload),
+                         on_recalibrate = std::move(on_recalibrate)] {
     const sigset_t set = control_set();
     for (;;) {
       int signal_number = 0;
@@ -35,6 +38,8 @@ SignalWatcher::SignalWatcher(std::function<void()> on_stop, std::function<void()
       if (signal_number == SIGUSR2) return;
       if (signal_number == SIGHUP) {
         if (on_reload) on_reload();
+      } else if (signal_number == SIGUSR1) {
+        if (on_recalibrate) on_recalibrate();
       } else if (on_stop) {
         on_stop();
       }

@@ -1,5 +1,6 @@
-// SIGTERM/SIGINT/SIGHUP handled on one dedicated thread with sigwait(), so no
-// code runs in signal context and no other thread is interrupted.
+// SIGTERM/SIGINT/SIGHUP/SIGUSR1 handled on one dedicated thread with
+// sigwait(), so no code runs in signal context and no other thread is
+// interrupted.
 #pragma once
 
 #include <functional>
@@ -7,15 +8,17 @@
 
 namespace toonface::daemon {
 
-// Blocks the three signals in the calling thread; call from main() before
+// Blocks the four signals in the calling thread; call from main() before
 // any other thread starts, so every thread inherits the mask.
 void block_control_signals();
 
 // Owns the waiting thread. on_stop runs for SIGTERM/SIGINT, on_reload for
-// SIGHUP, both on the watcher's thread. Destroying the watcher ends it.
+// SIGHUP, on_recalibrate for SIGUSR1, all on the watcher's thread; an empty
+// one ignores its signal. Destroying the watcher ends it.
 class SignalWatcher {
  public:
-  SignalWatcher(std::function<void()> on_stop, std::function<void()> on_reload);
+  SignalWatcher(std::function<void()> on_stop, std::function<void()> on_reload,
+                std::function<void()> on_recalibrate = {});
   ~SignalWatcher();
   SignalWatcher(const SignalWatcher&) = delete;
   SignalWatcher& operator=(const SignalWatcher&) = delete;

@@ -1,7 +1,12 @@
 #include "tracker/acquisition_worker.hpp"
 
-#include <cmath>
+#include <sys/resource.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
+
+#include "common/check.hpp"
 #include "common/stopwatch.hpp"
 
 namespace toonface::tracker {
@@ -13,13 +18,14 @@ AcquisitionWorker::~AcquisitionWorker() {
   wake_.notify_all();
 }
 
-bool AcquisitionWorker::submit(cv::Mat small, double scale, std::uint64_t frame_sequence) {
+bool AcquisitionWorker::submit(cv::Mat gray, std::vector<ScanPass> passes, bool stop_at_first_face,
+                               std::uint64_t frame_sequence) {
+  TOONFACE_CHECK(gray.type() == CV_8UC1 && !passes.empty(),
+                 "AcquisitionWorker::submit needs a grey frame and passes");
   {
     std::lock_guard lock(mutex_);
     if (busy_ || answer_) return false;
-    request_ = std::move(small);
-    request_scale_ = scale;
-    request_sequence_ = frame_sequence;
+    request_ = Request{std::move(gray), std::move(passes), stop_at_first_face, frame_sequence};
     busy_ = true;
   }
   wake_.notify_all();
@@ -48,32 +54,26 @@ bool AcquisitionWorker::pending() const {
 }
 
 void AcquisitionWorker::run(std::stop_token stop) {
+  // Linux keeps a nice value per thread, and the search's second thread
+  // inherits it. Failing to lower it only costs the frame loop some time.
+  const int tid = static_cast<int>(gettid());
+  errno = 0;
+  const int nice_now = getpriority(PRIO_PROCESS, static_cast<id_t>(tid));
+  if (errno == 0) setpriority(PRIO_PROCESS, static_cast<id_t>(tid), std::min(19, nice_now + 10));
   while (true) {
-    cv::Mat image;
-    double scale = 1;
-    std::uint64_t sequence = 0;
+    Request request;
     {
       std::unique_lock lock(mutex_);
       wake_.wait(lock, stop, [this] { return request_.has_value(); });
       if (stop.stop_requested()) return;
-      image = std::move(*request_);
+      request = std::move(*request_);
       request_.reset();
-      scale = request_scale_;
-      sequence = request_sequence_;
     }
     const Stopwatch detect_time;
-    const std::vector<FaceDetector::Scored> found = detector_.detect_scored(image, 0, kWeakScore);
-    const double detect_ms = detect_time.elapsed_ms();
-    const double s = 1.0 / scale;
-    Answer answer{sequence, {}, detect_ms};
-    for (const FaceDetector::Scored& f : found) {
-      const cv::Rect& b = f.box;
-      answer.found_px.push_back(
-          {cv::Rect(static_cast<int>(std::lround(b.x * s)), static_cast<int>(std::lround(b.y * s)),
-                    static_cast<int>(std::lround(b.width * s)),
-                    static_cast<int>(std::lround(b.height * s))),
-           f.score});
-    }
+    FaceSearch::Result found =
+        search_.run(request.gray, request.passes, request.stop_at_first_face, kWeakScore);
+    Answer answer{request.frame_sequence, std::move(found.found_px), detect_time.elapsed_ms(),
+                  found.passes_run};
     {
       std::lock_guard lock(mutex_);
       answer_ = std::move(answer);

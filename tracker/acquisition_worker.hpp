@@ -1,5 +1,7 @@
-// Runs the face detector off the frame loop: the tracker hands it a
-// downscaled frame and picks the answer up later.
+// Runs the face search off the frame loop: the tracker hands it a frame and
+// the passes to run (tracker/face_search.hpp) and picks the answer up later.
+// Its threads run at a lower priority than the rest of the process, so on a
+// busy machine the frame loop, the renderer and the encoder go first.
 #pragma once
 
 #include <condition_variable>
@@ -10,7 +12,7 @@
 #include <thread>
 #include <vector>
 
-#include "tracker/detector.hpp"
+#include "tracker/face_search.hpp"
 
 namespace toonface::tracker {
 
@@ -25,6 +27,7 @@ class AcquisitionWorker {
     // tracker already follows, never to acquire one.
     std::vector<FaceDetector::Scored> found_px;
     double detect_ms = 0;  // the detector's run time, in the worker
+    int passes_run = 0;
   };
 
   AcquisitionWorker();
@@ -34,8 +37,10 @@ class AcquisitionWorker {
 
   // Caller thread. Never blocks on the detector. Returns false (and ignores
   // the frame) while an earlier request is still pending or unanswered.
-  // `small` is CV_8UC1, the frame scaled by `scale`; the worker keeps it.
-  bool submit(cv::Mat small, double scale, std::uint64_t frame_sequence);
+  // Requires `gray` CV_8UC1, not shared with the caller (the worker reads it
+  // later); `passes` non-empty. stop_at_first_face: see FaceSearch::run.
+  bool submit(cv::Mat gray, std::vector<ScanPass> passes, bool stop_at_first_face,
+              std::uint64_t frame_sequence);
   // Caller thread. The answer to the pending request, if it is ready.
   std::optional<Answer> poll();
   // Caller thread. Blocks until the pending request is answered; nullopt
@@ -48,10 +53,14 @@ class AcquisitionWorker {
 
   mutable std::mutex mutex_;
   std::condition_variable_any wake_;
-  FaceDetector detector_;  // used by the worker thread only
-  std::optional<cv::Mat> request_;
-  double request_scale_ = 1;
-  std::uint64_t request_sequence_ = 0;
+  FaceSearch search_;  // used by the worker thread only
+  struct Request {
+    cv::Mat gray;
+    std::vector<ScanPass> passes;
+    bool stop_at_first_face = true;
+    std::uint64_t frame_sequence = 0;
+  };
+  std::optional<Request> request_;
   bool busy_ = false;  // a request is queued or being worked on
   std::optional<Answer> answer_;
   std::jthread thread_;  // last: starts after the members above exist

@@ -9,6 +9,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <string>
@@ -69,6 +70,23 @@ const dlib::frontal_face_detector& decoded_detector() {
 
 struct FaceDetector::Impl {
   dlib::frontal_face_detector detector = decoded_detector();
+  // Copies of `detector` whose pyramid stops after N levels, made on first
+  // use (a copy shares nothing, so each FaceDetector stays single-threaded).
+  std::map<int, dlib::frontal_face_detector> limited;
+
+  dlib::frontal_face_detector& with_levels(int max_levels) {
+    if (max_levels == 0) return detector;
+    auto it = limited.find(max_levels);
+    if (it != limited.end()) return it->second;
+    dlib::frontal_face_detector::image_scanner_type scanner;
+    scanner.copy_configuration(detector.get_scanner());
+    scanner.set_max_pyramid_levels(static_cast<unsigned long>(max_levels));
+    std::vector<dlib::frontal_face_detector::feature_vector_type> w;
+    for (unsigned long i = 0; i < detector.num_detectors(); ++i) w.push_back(detector.get_w(i));
+    return limited
+        .emplace(max_levels, dlib::frontal_face_detector(scanner, detector.get_overlap_tester(), w))
+        .first->second;
+  }
 };
 
 FaceDetector::FaceDetector() : impl_(std::make_unique<Impl>()) {}
@@ -92,16 +110,29 @@ std::vector<FaceDetector::Scored> FaceDetector::detect_scored(const cv::Mat& gra
   if (factor > 1) cv::resize(gray, work, cv::Size(), factor, factor, cv::INTER_LINEAR);
   // The dlib detector only allocates and reads pixels; the library's own
   // exceptions (bad_alloc) are left to abort like any allocation failure.
-  const dlib::cv_image<unsigned char> image(work);
+  std::vector<Scored> out = detect_levels(work, 0, adjust_threshold);
+  if (factor == 1) return out;
+  for (Scored& s : out)
+    s.box =
+        cv::Rect(s.box.x / factor, s.box.y / factor, s.box.width / factor, s.box.height / factor);
+  std::stable_sort(out.begin(), out.end(),
+                   [](const Scored& a, const Scored& b) { return a.box.area() > b.box.area(); });
+  return out;
+}
+
+std::vector<FaceDetector::Scored> FaceDetector::detect_levels(const cv::Mat& gray, int max_levels,
+                                                              double adjust_threshold) {
+  TOONFACE_CHECK(gray.type() == CV_8UC1, "FaceDetector::detect needs an 8-bit grey image");
+  TOONFACE_CHECK(max_levels >= 0, "max_levels must be >= 0");
+  const dlib::cv_image<unsigned char> image(gray);
   std::vector<dlib::rect_detection> found;
-  impl_->detector(image, found, adjust_threshold);
+  impl_->with_levels(max_levels)(image, found, adjust_threshold);
   std::vector<Scored> out;
   for (const auto& d : found) {
     const auto& r = d.rect;
-    out.push_back(
-        {cv::Rect(static_cast<int>(r.left() / factor), static_cast<int>(r.top() / factor),
-                  static_cast<int>(r.width() / factor), static_cast<int>(r.height() / factor)),
-         d.detection_confidence});
+    out.push_back({cv::Rect(static_cast<int>(r.left()), static_cast<int>(r.top()),
+                            static_cast<int>(r.width()), static_cast<int>(r.height())),
+                   d.detection_confidence});
   }
   std::stable_sort(out.begin(), out.end(),
                    [](const Scored& a, const Scored& b) { return a.box.area() > b.box.area(); });

@@ -51,7 +51,7 @@ void apply(const NormalizedMeasures& n, Expression& e) {
 
 Expression ExpressionEstimator::estimate(const cv::Mat& gray, const Landmarks& landmarks,
                                          const HeadPose& pose) {
-  const RawMeasures raw = raw_measures(landmarks, pose);
+  const RawMeasures raw = raw_measures(gray, landmarks, pose);
   if (!raw.valid) return {};
   Expression e = model_outputs(gray, landmarks);
   const NormalizedMeasures n = normalize_measures(raw, calibration_.neutral(), pose);
@@ -64,7 +64,7 @@ Expression ExpressionEstimator::estimate(const cv::Mat& gray, const Landmarks& l
 
 Expression ExpressionEstimator::estimate_still(const cv::Mat& gray, const Landmarks& landmarks,
                                                const HeadPose& pose) const {
-  const RawMeasures raw = raw_measures(landmarks, pose);
+  const RawMeasures raw = raw_measures(gray, landmarks, pose);
   if (!raw.valid) return {};
   Expression e = model_outputs(gray, landmarks);
   apply(normalize_measures(raw, NeutralCalibration::population_neutral(), pose), e);

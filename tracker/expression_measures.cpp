@@ -1,7 +1,10 @@
 #include "tracker/expression_measures.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+
+#include "common/check.hpp"
 
 namespace toonface::tracker {
 namespace {
@@ -89,16 +92,13 @@ constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 // Openness 0 at this fraction of the neutral EAR (a closed eye's lids still
 // leave dlib's points a little apart), 1 at neutral.
 constexpr double kClosedEarRatio = 0.35;
-// Full brow raise / mouth widening: this fraction above neutral.
-constexpr double kFullBrowRaise = 0.25;
+// Full brow raise / mouth widening: this fraction above neutral. The brows
+// are read from the image, whose band wanders by about +-6% on a still face
+// (video14); video14's strong raise at 9 s is +50%.
+constexpr double kFullBrowRaise = 0.4;
 constexpr double kFullMouthWiden = 0.25;
 // Wide-open mouth: an inner-lip gap of half the eye distance above neutral.
 constexpr double kFullMouthGap = 0.5;
-
-double median_of(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
 
 cv::Point2f centre(const Landmarks& l, int first, int count) {
   cv::Point2f sum(0, 0);
@@ -123,64 +123,152 @@ RawMeasures raw_measures(const Landmarks& landmarks, const HeadPose& pose) {
   };
   m.ear_left = eye_aspect_ratio(landmarks, 36) * cos_yaw;
   m.ear_right = eye_aspect_ratio(landmarks, 42) * cos_yaw;
-  m.brow_left = up_units(eye_l, centre(landmarks, 17, 5)) * cos_yaw;
-  m.brow_right = up_units(eye_r, centre(landmarks, 22, 5)) * cos_yaw;
+  const auto& q = landmarks.points_px;
+  m.brow_left = up_units((q[36] + q[39]) * 0.5f, centre(landmarks, 17, 5)) * cos_yaw;
+  m.brow_right = up_units((q[42] + q[45]) * 0.5f, centre(landmarks, 22, 5)) * cos_yaw;
   const auto& p = landmarks.points_px;
   m.mouth_gap = std::max(0.0, up_units(p[66], p[62])) * cos_yaw;
   m.mouth_width = distance(p[48], p[54]) / d;
   return m;
 }
 
+namespace {
+
+constexpr double kBrowSearchFrom = 0.12;  // eye distances above the corners' line
+constexpr double kBrowSearchTo = 0.72;
+constexpr int kBrowProfileSteps = 60;
+constexpr int kBrowProfileColumns = 11;
+
+// One brow: first_brow 17 or 22, corners 36/39 or 42/45.
+std::optional<double> brow_height(const cv::Mat& gray, const Landmarks& l, int first_brow,
+                                  int corner_a, int corner_b, double eye_distance,
+                                  cv::Point2f along, cv::Point2f up) {
+  const auto& p = l.points_px;
+  const cv::Point2f base = (p[corner_a] + p[corner_b]) * 0.5f;
+  double u0 = 1e9, u1 = -1e9;
+  for (int i = first_brow; i < first_brow + 5; ++i) {
+    const double u = (p[i] - base).dot(along);
+    u0 = std::min(u0, u);
+    u1 = std::max(u1, u);
+  }
+  // The brow's middle 60%: its ends thin out and meet the hair or the nose.
+  const double span = u1 - u0;
+  u0 += 0.2 * span;
+  u1 -= 0.2 * span;
+  const cv::Rect image(0, 0, gray.cols, gray.rows);
+  std::array<double, kBrowProfileSteps> profile{};
+  for (int k = 0; k < kBrowProfileSteps; ++k) {
+    const double h =
+        (kBrowSearchFrom + (kBrowSearchTo - kBrowSearchFrom) * k / (kBrowProfileSteps - 1)) *
+        eye_distance;
+    double sum = 0;
+    for (int t = 0; t < kBrowProfileColumns; ++t) {
+      const double u = u0 + (u1 - u0) * t / (kBrowProfileColumns - 1);
+      const cv::Point2f at = base + along * static_cast<float>(u) + up * static_cast<float>(h);
+      const int x = static_cast<int>(std::floor(at.x)), y = static_cast<int>(std::floor(at.y));
+      if (!image.contains({x, y}) || !image.contains({x + 1, y + 1})) return std::nullopt;
+      const float fx = at.x - static_cast<float>(x), fy = at.y - static_cast<float>(y);
+      const auto g = [&](int yy, int xx) { return static_cast<double>(gray.at<uchar>(yy, xx)); };
+      sum += (1 - fy) * ((1 - fx) * g(y, x) + fx * g(y, x + 1)) +
+             fy * ((1 - fx) * g(y + 1, x) + fx * g(y + 1, x + 1));
+    }
+    profile[static_cast<std::size_t>(k)] = sum / kBrowProfileColumns;
+  }
+  std::array<double, kBrowProfileSteps> smooth{};
+  for (int k = 0; k < kBrowProfileSteps; ++k) {
+    double s = 0;
+    int n = 0;
+    for (int j = std::max(0, k - 2); j <= std::min(kBrowProfileSteps - 1, k + 2); ++j, ++n)
+      s += profile[static_cast<std::size_t>(j)];
+    smooth[static_cast<std::size_t>(k)] = s / n;
+  }
+  // The deepest valley: the least of the brightest above and below, minus
+  // the band itself. The profile's ends (the eyelid, the forehead) are
+  // never one.
+  int best = -1;
+  double best_depth = 0;
+  for (int k = 1; k < kBrowProfileSteps - 1; ++k) {
+    const double below = *std::max_element(smooth.begin(), smooth.begin() + k + 1);
+    const double above = *std::max_element(smooth.begin() + k, smooth.end());
+    const double depth = std::min(below, above) - smooth[static_cast<std::size_t>(k)];
+    if (depth > best_depth) best_depth = depth, best = k;
+  }
+  if (best < 0) return std::nullopt;
+  return kBrowSearchFrom +
+         (kBrowSearchTo - kBrowSearchFrom) * best / static_cast<double>(kBrowProfileSteps - 1);
+}
+
+}  // namespace
+
+std::optional<BrowHeights> brows_in_image(const cv::Mat& gray, const Landmarks& landmarks) {
+  TOONFACE_CHECK(gray.type() == CV_8UC1, "brows_in_image needs an 8-bit grey image");
+  const cv::Point2f eye_l = centre(landmarks, 36, 6), eye_r = centre(landmarks, 42, 6);
+  const cv::Point2f u = eye_r - eye_l;
+  const double d = std::hypot(u.x, u.y);
+  if (d < 4) return std::nullopt;  // too small a face to read brows from
+  const cv::Point2f along(static_cast<float>(u.x / d), static_cast<float>(u.y / d));
+  const cv::Point2f up(along.y, -along.x);
+  const auto left = brow_height(gray, landmarks, 17, 36, 39, d, along, up);
+  const auto right = brow_height(gray, landmarks, 22, 42, 45, d, along, up);
+  if (!left || !right) return std::nullopt;
+  return BrowHeights{std::min(*left, *right + kBrowAsymmetry),
+                     std::min(*right, *left + kBrowAsymmetry)};
+}
+
+RawMeasures raw_measures(const cv::Mat& gray, const Landmarks& landmarks, const HeadPose& pose) {
+  RawMeasures m = raw_measures(landmarks, pose);
+  if (!m.valid) return m;
+  if (const std::optional<BrowHeights> b = brows_in_image(gray, landmarks)) {
+    const double cos_yaw = std::cos(std::clamp(pose.yaw_deg, -kMaxYawDeg, kMaxYawDeg) * kDegToRad);
+    m.brow_left = b->left * cos_yaw;
+    m.brow_right = b->right * cos_yaw;
+  }
+  return m;
+}
+
 RawMeasures NeutralCalibration::population_neutral() {
-  // Medians over GENKI-4K's non-smiling crops (tracker landmarks), see
-  // models/README.md ("population neutral").
+  // Medians over GENKI-4K's non-smiling crops facing the camera, brows from
+  // the image: `toonface eval-expression` prints them again
+  // (measure_population_rest(), tracker/expression_training.hpp).
   RawMeasures m;
   m.valid = true;
-  m.ear_left = 0.27;
-  m.ear_right = 0.27;
-  m.brow_left = 0.42;
-  m.brow_right = 0.42;
-  m.mouth_gap = 0.0;
-  m.mouth_width = 0.83;
+  m.ear_left = 0.30;
+  m.ear_right = 0.30;
+  m.brow_left = 0.30;
+  m.brow_right = 0.30;
+  m.mouth_gap = 0.02;
+  m.mouth_width = 0.81;
   return m;
 }
 
 void NeutralCalibration::reset() {
   neutral_ = population_neutral();
   window_.clear();
-  calibrated_ = false;
 }
 
 void NeutralCalibration::update(const RawMeasures& m, const HeadPose& pose, bool eyes_open) {
   if (!m.valid || std::abs(pose.yaw_deg) >= 20) return;
-  if (!calibrated_) {
-    window_.push_back(m);
-    // A provisional neutral from the first frames: the population values can
-    // be far from this user's (a blink in the first second must count).
-    if (static_cast<int>(window_.size()) < kProvisionalFrames) return;
-    auto med = [&](double RawMeasures::*field) {
-      std::vector<double> v;
-      for (const RawMeasures& w : window_) v.push_back(w.*field);
-      return median_of(v);
-    };
-    neutral_.ear_left = med(&RawMeasures::ear_left);
-    neutral_.ear_right = med(&RawMeasures::ear_right);
-    neutral_.brow_left = med(&RawMeasures::brow_left);
-    neutral_.brow_right = med(&RawMeasures::brow_right);
-    neutral_.mouth_gap = med(&RawMeasures::mouth_gap);
-    neutral_.mouth_width = med(&RawMeasures::mouth_width);
-    if (static_cast<int>(window_.size()) >= kWindow) {
-      window_.clear();
-      calibrated_ = true;
-    }
-    return;
-  }
-  // Lighting and distance change slowly; a blink must not drag the baseline.
-  if (eyes_open) {
-    constexpr double kRate = 0.01;
-    neutral_.ear_left += kRate * (m.ear_left - neutral_.ear_left);
-    neutral_.ear_right += kRate * (m.ear_right - neutral_.ear_right);
-  }
+  window_.push_back({m, eyes_open});
+  if (static_cast<int>(window_.size()) > kWindow) window_.pop_front();
+  // A provisional rest from the first frames on: the population values can
+  // be far from this user's (a blink in the first second must count).
+  if (static_cast<int>(window_.size()) < kProvisionalFrames) return;
+  std::vector<double> v;
+  auto quantile = [&](double RawMeasures::*field, double q, bool open_eyes_only) {
+    v.clear();
+    for (const Sample& w : window_)
+      if (!open_eyes_only || w.eyes_open) v.push_back(w.m.*field);
+    if (v.empty()) return neutral_.*field;
+    const auto k = static_cast<long>(q * static_cast<double>(v.size() - 1) + 0.5);
+    std::nth_element(v.begin(), v.begin() + k, v.end());
+    return v[static_cast<std::size_t>(k)];
+  };
+  neutral_.ear_left = quantile(&RawMeasures::ear_left, 0.5, true);
+  neutral_.ear_right = quantile(&RawMeasures::ear_right, 0.5, true);
+  neutral_.brow_left = quantile(&RawMeasures::brow_left, 0.5, false);
+  neutral_.brow_right = quantile(&RawMeasures::brow_right, 0.5, false);
+  neutral_.mouth_gap = quantile(&RawMeasures::mouth_gap, kMouthGapPercentile, false);
+  neutral_.mouth_width = quantile(&RawMeasures::mouth_width, 0.5, false);
 }
 
 bool BlinkDetector::update(double ratio) {

@@ -2,6 +2,9 @@
 // seed paper is a later issue). Pure functions of the 68 iBUG points.
 #pragma once
 
+#include <deque>
+#include <opencv2/core/mat.hpp>
+#include <optional>
 #include <vector>
 
 #include "tracker/face.hpp"
@@ -32,32 +35,70 @@ Expression measure_expression(const Landmarks& landmarks);
 // at 45 deg).
 struct RawMeasures {
   bool valid = false;
-  double ear_left = 0, ear_right = 0;    // eye aspect ratio x cos(yaw)
-  double brow_left = 0, brow_right = 0;  // brow above eye centre, face units x cos(yaw)
-  double mouth_gap = 0;                  // inner-lip gap (62-66), face units x cos(yaw)
-  double mouth_width = 0;                // corner distance (48-54), face units
+  double ear_left = 0, ear_right = 0;  // eye aspect ratio x cos(yaw)
+  // Brow above the eye corners' line, face units x cos(yaw): from the image
+  // (brows_in_image) where it can be read, else from the landmarks.
+  double brow_left = 0, brow_right = 0;
+  double mouth_gap = 0;    // inner-lip gap (62-66), face units x cos(yaw)
+  double mouth_width = 0;  // corner distance (48-54), face units
 };
 RawMeasures raw_measures(const Landmarks& landmarks, const HeadPose& pose);
 
-// The user's neutral face: the medians of the first kWindow usable frames
-// (|yaw| < 20 deg; provisional from kProvisionalFrames on), then a slow running update of the eyes
-// while they are open. Before that, population values measured on GENKI-4K's non-smiling faces. One
-// per tracked user; reset() when the track is lost.
+// The brows' height found in the image, not in the landmarks: dlib's fit
+// keeps the brows near their usual place when they rise far (on video14 at
+// 9 s it puts them lower while they rise by a third). Above each eye, the
+// grey level is averaged along lines parallel to the eye corners' line,
+// across the middle of the brow, from 0.12 to 0.72 eye distances up; the
+// brow is the deepest dark band of that profile (darker than skin above and
+// below it). Heights in eye-centre distances above the corners' line, not
+// yet multiplied by cos(yaw). A side further than kBrowAsymmetry above the
+// other is held to it: one brow far above the other is more often a dark
+// patch (hair, a shadow) than a raised brow.
+// Requires `gray` CV_8UC1, the image the landmarks are in. nullopt when the
+// search region leaves the image or the profile has no dark band.
+struct BrowHeights {
+  double left = 0, right = 0;
+};
+inline constexpr double kBrowAsymmetry = 0.08;
+std::optional<BrowHeights> brows_in_image(const cv::Mat& gray, const Landmarks& landmarks);
+
+// raw_measures() with the brows from the image where they can be read.
+RawMeasures raw_measures(const cv::Mat& gray, const Landmarks& landmarks, const HeadPose& pose);
+
+// The user's rest, only where people really differ: how open the eyes are,
+// how high the brows sit, the mouth's gap and width at rest. (The smile and
+// the emotions are scored by models trained on many people and stay
+// absolute.) Estimated from a long window of the user's recent frames facing
+// the camera (|yaw| < 20 deg), not from the first seconds, so someone who
+// grins or raises his brows at the start is not taken to rest that way:
+// - eyes: the median of the frames outside blinks;
+// - brows and mouth width: the median (a raise or a grin is the exception);
+// - mouth gap: the 20th percentile (people talk, but close the mouth at
+//   times).
+// The window holds the last kWindow usable frames, so the rest follows slow
+// changes (distance, lighting) and forgets an old expression. Until
+// kProvisionalFrames have been seen, population values measured on GENKI-4K's
+// non-smiling faces. One per tracked user; reset() on a new user or on
+// request (recalibration).
 class NeutralCalibration {
  public:
-  static constexpr int kWindow = 30;
+  static constexpr int kWindow = 450;  // 15 s at 30 fps, 30 s at 15 fps
   static constexpr int kProvisionalFrames = 5;
+  static constexpr double kMouthGapPercentile = 0.2;
   // Guarantees: neutral() is defined from the first call on.
   void update(const RawMeasures& m, const HeadPose& pose, bool eyes_open);
   const RawMeasures& neutral() const { return neutral_; }
-  bool calibrated() const { return calibrated_; }
+  bool calibrated() const { return static_cast<int>(window_.size()) >= kProvisionalFrames; }
   void reset();
   static RawMeasures population_neutral();
 
  private:
+  struct Sample {
+    RawMeasures m;
+    bool eyes_open = true;
+  };
   RawMeasures neutral_ = population_neutral();
-  std::vector<RawMeasures> window_;
-  bool calibrated_ = false;
+  std::deque<Sample> window_;
 };
 
 // Per-eye blink state with hysteresis on openness relative to neutral:

@@ -271,6 +271,88 @@ Result<std::vector<CkSample>> load_ck_samples(const std::string& ck_dir, FaceTra
   return out;
 }
 
+Result<CkChannelEvaluation> evaluate_ck_channels(const std::string& ck_dir, FaceTracker& tracker,
+                                                 CkFit fit, int every) {
+  const std::vector<std::string> classes = {"anger", "contempt", "disgust", "fear",
+                                            "happy", "sadness",  "surprise"};
+  CkChannelEvaluation r;
+  std::vector<double> brow, smile;
+  std::vector<int> surprised, happy;
+  for (const std::string& name : classes) {
+    const fs::path sub = fs::path(ck_dir) / name;
+    std::error_code ec;
+    if (!fs::is_directory(sub, ec)) return Error{sub.string() + ": missing CK+48 class folder"};
+    std::vector<fs::path> files;
+    for (fs::directory_iterator it(sub, ec), end; it != end; it.increment(ec))
+      if (it->path().extension() == ".png") files.push_back(it->path());
+    if (ec) return Error{sub.string() + ": cannot list the folder (" + ec.message() + ")"};
+    std::sort(files.begin(), files.end());
+    for (std::size_t i = 0; i < files.size(); i += static_cast<std::size_t>(std::max(1, every))) {
+      const cv::Mat gray = cv::imread(files[i].string(), cv::IMREAD_GRAYSCALE);
+      if (gray.empty()) return Error{files[i].string() + ": cannot decode image"};
+      const cv::Mat work = enlarge(gray);
+      std::vector<Face> faces;
+      if (fit == CkFit::kDetectorFirst) faces = tracker.find_faces(work, false);
+      const bool detected = !faces.empty();
+      if (!detected) faces = tracker.find_faces(work, true);
+      if (faces.empty()) continue;
+      ++r.pictures;
+      r.fitted_in_detector_box += detected;
+      const Expression& e = faces.front().expression;
+      smile.push_back(e.smile_pct);
+      happy.push_back(name == "happy");
+      if (name != "fear") {
+        brow.push_back(0.5 * (e.brow_raise_left + e.brow_raise_right));
+        surprised.push_back(name == "surprise");
+      }
+    }
+  }
+  for (int s : surprised) (s ? r.brow_positives : r.brow_negatives)++;
+  for (int h : happy) (h ? r.smile_positives : r.smile_negatives)++;
+  if (r.brow_positives == 0 || r.brow_negatives == 0 || r.smile_positives == 0)
+    return Error{ck_dir + ": too few usable pictures to score the channels"};
+  r.brow_surprise_auc = roc_auc(brow, surprised);
+  r.smile_happy_auc = roc_auc(smile, happy);
+  return r;
+}
+
+Result<PopulationRest> measure_population_rest(const std::string& genki_dir, FaceTracker& tracker,
+                                               int every) {
+  Result<std::vector<GenkiLabel>> labels =
+      read_genki_labels((fs::path(genki_dir) / "labels.txt").string());
+  if (!labels) return labels.error();
+  std::vector<RawMeasures> rest;
+  for (std::size_t i = 1; i <= labels->size(); i += static_cast<std::size_t>(std::max(1, every))) {
+    if ((*labels)[i - 1].smile != 0) continue;
+    char name[32];
+    std::snprintf(name, sizeof name, "file%04zu.jpg", i);
+    const std::string file = (fs::path(genki_dir) / name).string();
+    const cv::Mat gray = cv::imread(file, cv::IMREAD_GRAYSCALE);
+    if (gray.empty()) return Error{file + ": cannot decode image"};
+    const cv::Mat work = enlarge(gray);
+    const std::vector<Face> faces = tracker.find_faces(work, true);
+    if (faces.empty() || std::abs(faces.front().pose.yaw_deg) >= 20) continue;
+    const RawMeasures m = raw_measures(work, faces.front().landmarks, faces.front().pose);
+    if (m.valid) rest.push_back(m);
+  }
+  if (rest.empty()) return Error{genki_dir + ": no usable non-smiling crop"};
+  PopulationRest r;
+  r.faces = static_cast<int>(rest.size());
+  r.medians.valid = true;
+  auto med = [&](double RawMeasures::*field) {
+    std::vector<double> v;
+    for (const RawMeasures& m : rest) v.push_back(m.*field);
+    return median(v);
+  };
+  r.medians.ear_left = med(&RawMeasures::ear_left);
+  r.medians.ear_right = med(&RawMeasures::ear_right);
+  r.medians.brow_left = med(&RawMeasures::brow_left);
+  r.medians.brow_right = med(&RawMeasures::brow_right);
+  r.medians.mouth_gap = med(&RawMeasures::mouth_gap);
+  r.medians.mouth_width = med(&RawMeasures::mouth_width);
+  return r;
+}
+
 double roc_auc(const std::vector<double>& scores, const std::vector<int>& labels) {
   std::vector<size_t> order(scores.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;

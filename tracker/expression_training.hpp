@@ -8,6 +8,7 @@
 
 #include "common/result.hpp"
 #include "tracker/emotion_model.hpp"
+#include "tracker/expression_measures.hpp"
 #include "tracker/face_tracker.hpp"
 #include "tracker/smile_model.hpp"
 
@@ -53,6 +54,40 @@ struct CkSample {
 };
 Result<std::vector<CkSample>> load_ck_samples(const std::string& ck_dir, FaceTracker& tracker,
                                               SplitPart part, bool progress = false);
+
+// Issue 14: how well the avatar's brow and smile channels, as a still gives
+// them (find_faces(), the population rest), tell CK+48's expressions apart:
+// the brow channel (the two brows' mean raise) surprise against happy,
+// sadness, anger, disgust and contempt (fear raises the brows too), the
+// smile channel happy against every other class. Each 48 px crop is
+// enlarged to 256 px and fitted in the detector's box, or in the crop taken
+// as the face (find_faces(assume_face)) when no detector finds it.
+// kCropIsTheFace fits every crop as a tight crop (find_faces(assume_face)),
+// as `track-image --assume-face` does: how a crop framed unlike GENKI's fares.
+// `every`: every n-th picture of each class (tests). Errors name the file.
+enum class CkFit { kDetectorFirst, kCropIsTheFace };
+struct CkChannelEvaluation {
+  int pictures = 0;
+  int fitted_in_detector_box = 0;  // the rest: the crop taken as the face
+  double brow_surprise_auc = 0;
+  int brow_positives = 0, brow_negatives = 0;
+  double smile_happy_auc = 0;
+  int smile_positives = 0, smile_negatives = 0;
+};
+Result<CkChannelEvaluation> evaluate_ck_channels(const std::string& ck_dir, FaceTracker& tracker,
+                                                 CkFit fit = CkFit::kDetectorFirst, int every = 1);
+
+// The population rest NeutralCalibration::population_neutral() holds (a
+// still, or a new user's first frames): the medians of raw_measures(), brows
+// from the image, over GENKI-4K's non-smiling crops facing the camera
+// (|yaw| < 20 deg), enlarged and fitted as load_genki_samples() does, every
+// n-th file. Errors name the file.
+struct PopulationRest {
+  RawMeasures medians;
+  int faces = 0;
+};
+Result<PopulationRest> measure_population_rest(const std::string& genki_dir, FaceTracker& tracker,
+                                               int every = 5);
 
 // Area under the ROC curve of `scores` for binary `labels` (ties count 1/2).
 double roc_auc(const std::vector<double>& scores, const std::vector<int>& labels);

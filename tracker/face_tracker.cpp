@@ -30,6 +30,8 @@ class DlibFaceTracker final : public FaceTracker {
 
   TrackTiming last_timing() const override { return timing_; }
 
+  void recalibrate() override { video_.recalibrate(); }
+
  private:
   StillFaceFinder stills_;
   VideoTracker video_;
@@ -39,9 +41,9 @@ class DlibFaceTracker final : public FaceTracker {
 }  // namespace
 
 Result<std::unique_ptr<FaceTracker>> FaceTracker::create(const TrackerSettings& settings) {
-  if (!(settings.detect_scale > 0 && settings.detect_scale <= 1)) {
-    return Error{"tracker settings: detect_scale " + std::to_string(settings.detect_scale) +
-                 " is outside (0, 1]"};
+  if (!(settings.min_face_px >= 8)) {
+    return Error{"tracker settings: min_face_px " + std::to_string(settings.min_face_px) +
+                 " is below 8"};
   }
   if (!(settings.min_confidence >= 0 && settings.min_confidence < 1)) {
     return Error{"tracker settings: min_confidence must be in [0, 1)"};

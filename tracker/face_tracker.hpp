@@ -42,8 +42,10 @@ struct TrackerSettings {
   // PnP camera: focal length = this x the image width (a typical webcam's
   // horizontal field of view is ~55 deg, i.e. f ~ 1.0 x width).
   double focal_width_ratio = 1.0;
-  // Video: detect (acquire) on a frame scaled by this factor (0 < s <= 1).
-  double detect_scale = 0.5;
+  // Video: the smallest face (detector box width, frame pixels) the
+  // acquisition looks for, whatever the frame size (tracker/face_search.hpp).
+  // Halving it makes a search that finds nothing about 4x as long.
+  double min_face_px = 40;
   // Video: the detector runs in a worker thread. true (replays, tests): the
   // detection of frame k is used at frame k+1 and track() waits for it if it
   // is late, so results do not depend on machine speed. false (live camera):
@@ -94,6 +96,11 @@ class FaceTracker {
 
   // The cost of the last track() call.
   virtual TrackTiming last_timing() const = 0;
+
+  // Video: forget this user's rest (eye, brow and mouth baselines, the
+  // neutral pose) and estimate it again from the next frames, e.g. when
+  // the user asks (SIGUSR1). Same thread as track().
+  virtual void recalibrate() = 0;
 };
 
 }  // namespace toonface::tracker

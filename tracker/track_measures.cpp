@@ -5,9 +5,11 @@
 #include <fstream>
 #include <numbers>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "common/check.hpp"
+#include "tracker/detector.hpp"
 
 namespace toonface::tracker {
 
@@ -78,6 +80,33 @@ int trailing_frames(const std::vector<double>& raw, const std::vector<double>& s
     if (r > best_r) best_r = r, best = d;
   }
   return best;
+}
+
+std::vector<MadeClip> small_face_clips(const std::vector<cv::Mat>& gray) {
+  std::vector<MadeClip> clips{{"320x240", {}}, {"213x160", {}}, {"1920x1080, quarter size", {}}};
+  for (const cv::Mat& g : gray) {
+    TOONFACE_CHECK(g.type() == CV_8UC1, "small_face_clips needs grey frames");
+    cv::Mat a, b, quarter;
+    cv::resize(g, a, cv::Size(320, 240), 0, 0, cv::INTER_AREA);
+    cv::resize(g, b, cv::Size(213, 160), 0, 0, cv::INTER_AREA);
+    cv::resize(g, quarter, cv::Size(g.cols / 4, g.rows / 4), 0, 0, cv::INTER_AREA);
+    cv::Mat big = cv::Mat::zeros(1080, 1920, CV_8UC1);
+    quarter.copyTo(big(cv::Rect((1920 - quarter.cols) / 2, (1080 - quarter.rows) / 2, quarter.cols,
+                                quarter.rows)));
+    clips[0].gray.push_back(a);
+    clips[1].gray.push_back(b);
+    clips[2].gray.push_back(big);
+  }
+  return clips;
+}
+
+struct PlainDlib::Impl {
+  FaceDetector detector;
+};
+PlainDlib::PlainDlib() : impl_(std::make_unique<Impl>()) {}
+PlainDlib::~PlainDlib() = default;
+bool PlainDlib::finds_face(const cv::Mat& gray) {
+  return !impl_->detector.detect(gray, 1).empty();
 }
 
 }  // namespace toonface::tracker

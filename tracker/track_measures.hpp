@@ -2,6 +2,8 @@
 // tests so both score the same thing.
 #pragma once
 
+#include <memory>
+#include <opencv2/core/mat.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,5 +30,29 @@ double still_face_jitter(const std::vector<std::optional<Landmarks>>& shapes,
 // frames `smooth` trails `raw`.
 int trailing_frames(const std::vector<double>& raw, const std::vector<double>& smooth,
                     int max_shift = 5);
+
+// Clips made from a grey clip to try small faces on any frame size (issue
+// 14): the clip downscaled to 320x240 and to 213x160, and the clip at a
+// quarter of its width and height in the middle of a black 1920x1080 frame
+// (video14's 166 px faces become about 41 px there).
+struct MadeClip {
+  std::string name;
+  std::vector<cv::Mat> gray;
+};
+// Requires every frame CV_8UC1 of one size.
+std::vector<MadeClip> small_face_clips(const std::vector<cv::Mat>& gray);
+
+// Whether plain dlib finds a face: its HOG detector on the whole frame
+// upsampled once, as its own examples run it (the coverage baseline).
+class PlainDlib {
+ public:
+  PlainDlib();
+  ~PlainDlib();
+  bool finds_face(const cv::Mat& gray);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace toonface::tracker

@@ -11,7 +11,14 @@
 namespace toonface::tracker {
 namespace {
 
-constexpr double kMinDetectWidthPx = 320.0;
+// verify() looks with the passes that see faces down to this share of the
+// followed face's box (a face seen at an octave's edge is still seen).
+constexpr double kVerifyFaceShare = 0.8;
+// verify(): a face this many times as wide as the followed one takes over.
+// The person nearest the camera is the user: a small face in the
+// background acquired while the user's was not seen (looking down, at the
+// start of multi_face.avi) is given up at the next check.
+constexpr double kCloserFaceWidthRatio = 1.5;
 // A moved box further than this (share of the face's width, or relative
 // size) from the box the landmarks give is taken to have drifted.
 constexpr double kMaxBoxDrift = 0.3;
@@ -64,30 +71,23 @@ FaceState VideoTracker::track(const cv::Mat& gray, std::int64_t capture_time_us,
       last_time_us_ ? static_cast<double>(capture_time_us - *last_time_us_) / 1e6 : 0.0;
   last_time_us_ = capture_time_us;
 
-  // Half size is plenty for the flow, and the detector works at that scale
-  // anyway (detect_scale).
-  const double small_scale = small_frame_scale(gray);
-  cv::Mat small;
-  if (small_scale < 1.0) {
-    cv::resize(gray, small, cv::Size(), small_scale, small_scale, cv::INTER_AREA);
-  } else {
-    small = gray.clone();
-  }
-  const Stopwatch flow_time;
-  FlowPyramid pyramid = flow_pyramid(small);
-  timing_.flow_ms += flow_time.elapsed_ms();
   std::optional<Fit> fit;
+  std::optional<FlowPyramid> current;  // this frame in the track's view
   if (track_) {
-    Fit next = follow(gray, pyramid, small_scale);
+    if (!previous_pyramid_.levels.empty()) {
+      const Stopwatch flow_time;
+      current = flow_pyramid(gray, previous_pyramid_.view);
+      timing_.flow_ms += flow_time.elapsed_ms();
+    }
+    Fit next = follow(gray, current ? *current : FlowPyramid{});
     if (next.checked.confidence >= settings_.min_confidence) {
       fit = std::move(next);
     } else {
       lose();
     }
   }
-  previous_pyramid_ = std::move(pyramid);
   if (fit) {
-    Verdict verdict = verify(gray, small, small_scale, capture_time_us, frame_sequence, *fit);
+    Verdict verdict = verify(gray, capture_time_us, frame_sequence, *fit);
     if (verdict.elsewhere) {
       lose();
       fit = acquire_from(gray, *verdict.elsewhere);
@@ -95,8 +95,16 @@ FaceState VideoTracker::track(const cv::Mat& gray, std::int64_t capture_time_us,
       fit = std::move(verdict.reanchored);
     }
   }
-  if (!fit) fit = acquire(gray, small, small_scale, frame_sequence);
-  if (!fit) return state;
+  if (!fit) fit = acquire(gray, frame_sequence);
+  if (!fit) {
+    previous_pyramid_ = {};
+    return state;
+  }
+  {
+    const Stopwatch flow_time;
+    previous_pyramid_ = next_pyramid(gray, std::move(current), fit->box_px);
+    timing_.flow_ms += flow_time.elapsed_ms();
+  }
 
   track_ = Track{fit->checked.raw, fit->box_px, fit->from_shape};
   const Landmarks smoothed = fit->checked.params
@@ -124,9 +132,8 @@ CheckedFit VideoTracker::fit_and_check(const cv::Mat& gray, const cv::Rect& box)
 }
 
 // The followed face on this frame: fitted in the box moved from the last one.
-VideoTracker::Fit VideoTracker::follow(const cv::Mat& gray, const FlowPyramid& pyramid,
-                                       double small_scale) {
-  const cv::Rect box = box_for_next_fit(pyramid, small_scale);
+VideoTracker::Fit VideoTracker::follow(const cv::Mat& gray, const FlowPyramid& pyramid) {
+  const cv::Rect box = box_for_next_fit(pyramid);
   return Fit{fit_and_check(gray, box), box, track_->from_shape};
 }
 
@@ -134,12 +141,13 @@ VideoTracker::Fit VideoTracker::follow(const cv::Mat& gray, const FlowPyramid& p
 // box from the landmark bounds, framed as the detector framed them at
 // acquisition, is the fallback when the flow fails, and the anchor that keeps
 // the moved box from drifting off the face over a long track.
-cv::Rect VideoTracker::box_for_next_fit(const FlowPyramid& pyramid, double small_scale) {
+cv::Rect VideoTracker::box_for_next_fit(const FlowPyramid& pyramid) {
   const cv::Rect shape_box = track_->from_shape.apply(landmark_bounds(track_->last_fit));
-  if (previous_pyramid_.size != pyramid.size) return shape_box;
+  if (pyramid.levels.empty() || previous_pyramid_.levels.empty() ||
+      previous_pyramid_.view != pyramid.view || previous_pyramid_.size != pyramid.size)
+    return shape_box;
   const Stopwatch timer;
-  const std::optional<cv::Matx23d> m =
-      face_motion(previous_pyramid_, pyramid, small_scale, track_->last_fit);
+  const std::optional<cv::Matx23d> m = face_motion(previous_pyramid_, pyramid, track_->last_fit);
   timing_.flow_ms += timer.elapsed_ms();
   if (!m) return shape_box;
   const cv::Rect moved = move_box(track_->box_px, *m);
@@ -154,14 +162,15 @@ cv::Rect VideoTracker::box_for_next_fit(const FlowPyramid& pyramid, double small
 
 // The detector runs only in the worker: on the frame before (so the frame
 // loop never waits for it live), its boxes framing this frame's fit.
-std::optional<VideoTracker::Fit> VideoTracker::acquire(const cv::Mat& gray, const cv::Mat& small,
-                                                       double small_scale,
+// The search runs coarse to fine and stops at the first pass with a face,
+// so a big face is found by a cheap pass and a small one still is found.
+std::optional<VideoTracker::Fit> VideoTracker::acquire(const cv::Mat& gray,
                                                        std::uint64_t frame_sequence) {
   verification_.awaiting = false;  // an answer taken here serves the acquisition
   std::optional<AcquisitionWorker::Answer> answer = take_answer();
   std::optional<Fit> found;
   if (answer) found = acquire_from(gray, *answer);
-  if (!found) submit(small, small_scale, frame_sequence);
+  if (!found) submit(gray, passes_for(gray.size()), true, frame_sequence);
   return found;
 }
 
@@ -196,8 +205,7 @@ std::optional<VideoTracker::Fit> VideoTracker::acquire_from(
 //   (after a frame that mixes two images, as an interlaced camera gives at a
 //   cut), and the box from it then never frees it;
 // - a face the detector cannot see (turned away) is kept.
-VideoTracker::Verdict VideoTracker::verify(const cv::Mat& gray, const cv::Mat& small,
-                                           double small_scale, std::int64_t capture_time_us,
+VideoTracker::Verdict VideoTracker::verify(const cv::Mat& gray, std::int64_t capture_time_us,
                                            std::uint64_t frame_sequence, const Fit& tracked) {
   if (verification_.awaiting) {
     std::optional<AcquisitionWorker::Answer> answer = take_answer();
@@ -213,6 +221,11 @@ VideoTracker::Verdict VideoTracker::verify(const cv::Mat& gray, const cv::Mat& s
       const cv::Point tc(then.x + then.width / 2, then.y + then.height / 2);
       return then.contains(dc) || d.contains(tc);
     };
+    const auto closer = [&](const FaceDetector::Scored& f) {
+      return is_face(f) && !on_track(f) && f.box.width >= kCloserFaceWidthRatio * then.width;
+    };
+    if (std::any_of(answer->found_px.begin(), answer->found_px.end(), closer))
+      return {std::move(answer), {}};
     const auto here = std::find_if(answer->found_px.begin(), answer->found_px.end(),
                                    [&](const auto& f) { return is_face(f) && on_track(f); });
     if (here != answer->found_px.end()) return {{}, reanchor(gray, here->box, then, tracked)};
@@ -222,7 +235,12 @@ VideoTracker::Verdict VideoTracker::verify(const cv::Mat& gray, const cv::Mat& s
   if (!verification_.last_us) verification_.last_us = capture_time_us;
   if (capture_time_us - *verification_.last_us < kVerifyIntervalUs || worker_.pending()) return {};
   verification_.last_us = capture_time_us;
-  submit(small, small_scale, frame_sequence);
+  // Every pass that can see the followed face, so the check finds it, and
+  // faces as big elsewhere; not the finer ones (a small face in the
+  // background is no reason to look twice).
+  const std::span<const ScanPass> passes =
+      passes_seeing(passes_for(gray.size()), kVerifyFaceShare * tracked.box_px.width);
+  submit(gray, {passes.begin(), passes.end()}, false, frame_sequence);
   verification_.awaiting = true;
   verification_.box_then_px = tracked.box_px;
   return {};
@@ -264,16 +282,30 @@ std::optional<AcquisitionWorker::Answer> VideoTracker::take_answer() {
   return answer;
 }
 
-// Never below kMinDetectWidthPx: dlib's 80 px window would miss the faces of
-// a 320x240 clip at half size.
-double VideoTracker::small_frame_scale(const cv::Mat& gray) const {
-  return std::max(settings_.detect_scale, std::min(1.0, kMinDetectWidthPx / gray.cols));
+const std::vector<ScanPass>& VideoTracker::passes_for(cv::Size frame) {
+  if (frame != passes_size_) {
+    passes_ = search_passes(frame, settings_.min_face_px);
+    passes_size_ = frame;
+  }
+  return passes_;
 }
 
-void VideoTracker::submit(const cv::Mat& small, double small_scale, std::uint64_t frame_sequence) {
+void VideoTracker::submit(const cv::Mat& gray, std::vector<ScanPass> passes,
+                          bool stop_at_first_face, std::uint64_t frame_sequence) {
   if (worker_.pending()) return;
-  // The worker keeps its own copy: the flow pyramid may share `small`'s pixels.
-  worker_.submit(small.clone(), small_scale, frame_sequence);
+  // The worker keeps its own copy: the caller's frame goes back to its pool.
+  worker_.submit(gray.clone(), std::move(passes), stop_at_first_face, frame_sequence);
+}
+
+FlowPyramid VideoTracker::next_pyramid(const cv::Mat& gray, std::optional<FlowPyramid> current,
+                                       const cv::Rect& box_px) {
+  if (current && view_keeps(current->view, box_px, gray.size())) return std::move(*current);
+  return flow_pyramid(gray, flow_view(box_px, gray.size()));
+}
+
+void VideoTracker::recalibrate() {
+  if (expression_) expression_->reset_user();
+  neutral_pose_ = NeutralPose(settings_.neutral_pose_frames);
 }
 
 void VideoTracker::lose() {

@@ -43,6 +43,9 @@ class VideoTracker {
   // The cost of the last track() call.
   TrackTiming last_timing() const { return timing_; }
 
+  // FaceTracker::recalibrate.
+  void recalibrate();
+
  private:
   // A fit with the box it was made in.
   struct Fit {
@@ -70,18 +73,22 @@ class VideoTracker {
   };
 
   CheckedFit fit_and_check(const cv::Mat& gray, const cv::Rect& box);
-  Fit follow(const cv::Mat& gray, const FlowPyramid& pyramid, double small_scale);
-  cv::Rect box_for_next_fit(const FlowPyramid& pyramid, double small_scale);
-  std::optional<Fit> acquire(const cv::Mat& gray, const cv::Mat& small, double small_scale,
-                             std::uint64_t frame_sequence);
+  Fit follow(const cv::Mat& gray, const FlowPyramid& pyramid);
+  cv::Rect box_for_next_fit(const FlowPyramid& pyramid);
+  std::optional<Fit> acquire(const cv::Mat& gray, std::uint64_t frame_sequence);
   std::optional<Fit> acquire_from(const cv::Mat& gray, const AcquisitionWorker::Answer& answer);
-  Verdict verify(const cv::Mat& gray, const cv::Mat& small, double small_scale,
-                 std::int64_t capture_time_us, std::uint64_t frame_sequence, const Fit& tracked);
+  Verdict verify(const cv::Mat& gray, std::int64_t capture_time_us, std::uint64_t frame_sequence,
+                 const Fit& tracked);
   std::optional<Fit> reanchor(const cv::Mat& gray, const cv::Rect& detected, const cv::Rect& then,
                               const Fit& tracked);
   std::optional<AcquisitionWorker::Answer> take_answer();
-  double small_frame_scale(const cv::Mat& gray) const;
-  void submit(const cv::Mat& small, double small_scale, std::uint64_t frame_sequence);
+  const std::vector<ScanPass>& passes_for(cv::Size frame);
+  void submit(const cv::Mat& gray, std::vector<ScanPass> passes, bool stop_at_first_face,
+              std::uint64_t frame_sequence);
+  // This frame's pyramid in the view that serves the face now in `box_px`:
+  // `current` (this frame in the track's view) when that view still serves.
+  FlowPyramid next_pyramid(const cv::Mat& gray, std::optional<FlowPyramid> current,
+                           const cv::Rect& box_px);
   void lose();
 
   const std::shared_ptr<const TrackerModels> models_;
@@ -89,7 +96,9 @@ class VideoTracker {
 
   std::optional<Track> track_;
   Verification verification_;
-  FlowPyramid previous_pyramid_;  // the previous frame's, at small_frame_scale
+  FlowPyramid previous_pyramid_;  // the previous frame's, in the track's view
+  std::vector<ScanPass> passes_;  // the face search's, for frames of passes_size_
+  cv::Size passes_size_;
   std::optional<std::int64_t> last_time_us_;
   ShapeSmoother smoother_;
   NeutralPose neutral_pose_;

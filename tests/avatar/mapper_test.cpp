@@ -52,7 +52,7 @@ TEST(Mapper, SameRateInputShowsEachSampleAtOnce) {
   }
 }
 
-TEST(Mapper, NeutralCalibrationRemovesTheRestingFace) {
+TEST(Mapper, CalibrationRemovesTheRestingPoseAndKeepsTheExpression) {
   MapperSettings s = plain();
   s.calibrate_s = 1.0;
   Mapper mapper(s);
@@ -70,15 +70,38 @@ TEST(Mapper, NeutralCalibrationRemovesTheRestingFace) {
   RigParams r = mapper.update(p, kTick);
   EXPECT_NEAR(r.yaw_deg, 0, 1e-6);
   EXPECT_NEAR(r.pitch_deg, 0, 1e-6);
-  EXPECT_NEAR(r.smile, 0, 1e-6);
-  EXPECT_NEAR(r.mouth_open, 0, 1e-6);
-  EXPECT_NEAR(r.eye_open_left, 1, 1e-6);  // a squinter's neutral reads as open
+  // The smile is absolute; eyes, brows and mouth come relative to the user
+  // already (the tracker's baselines), so nothing is subtracted from them.
+  EXPECT_NEAR(r.smile, 0.2, 1e-6);
+  EXPECT_NEAR(r.mouth_open, 0.1, 1e-6);
+  EXPECT_NEAR(r.eye_open_left, 0.8, 1e-6);
   p.yaw_deg = 18;
   p.sample = 101;
   r = mapper.update(p, kTick);
   EXPECT_NEAR(r.yaw_deg, 10, 1e-6);
   mapper.recalibrate();
   EXPECT_FALSE(mapper.calibrated());
+}
+
+// Someone who grins from the first frame on: the calibration must not take
+// the grin for his neutral face.
+TEST(Mapper, AGrinFromTheStartIsNotCalibratedAway) {
+  MapperSettings s = plain();
+  s.calibrate_s = 2.0;
+  Mapper mapper(s);
+  Performance p = face(0, 0);
+  p.smile_pct = 97;
+  p.mouth_open = 0.4;
+  p.brow_left = p.brow_right = 0.6;
+  RigParams r;
+  for (int tick = 0; tick < 120; ++tick) {
+    p.sample = tick;
+    r = mapper.update(p, kTick);
+  }
+  ASSERT_TRUE(mapper.calibrated());
+  EXPECT_NEAR(r.smile, 0.97, 1e-6);
+  EXPECT_NEAR(r.mouth_open, 0.4, 1e-6);
+  EXPECT_NEAR(r.brow_left, 0.6, 1e-6);
 }
 
 TEST(Mapper, ChannelDeadZoneGainCurveAndClamp) {

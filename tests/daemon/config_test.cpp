@@ -131,6 +131,20 @@ TEST(Config, OddSizeIsAdjustedAndReported) {
   EXPECT_NE(loaded.value().adjustments[0].find("output.width"), std::string::npos);
 }
 
+// An old config that still sets the fixed detection scale loads, says the
+// key is ignored, and searches down to min_face_px.
+TEST(Config, TheOldDetectScaleIsIgnoredWithAWarning) {
+  auto loaded =
+      parse_config(valid_toml() + "detect_scale = 0.5\nmin_face_px = 60\n", "t.toml", "/base");
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  ASSERT_EQ(loaded.value().adjustments.size(), 1u);
+  EXPECT_NE(loaded.value().adjustments[0].find("tracker.detect_scale: no longer used"),
+            std::string::npos)
+      << loaded.value().adjustments[0];
+  EXPECT_EQ(loaded.value().config.tracker.min_face_px, 60);
+  EXPECT_EQ(tracker_settings(loaded.value().config.tracker).min_face_px, 60);
+}
+
 struct BadCase {
   std::string toml;
   std::string expected_in_message;
@@ -190,6 +204,9 @@ targets = ["rtp://127.0.0.1:5004"]
         BadCase{valid_toml() + "[avatar]\nexpression_min_cutoff_hz = 200\n",
                 "avatar.expression_min_cutoff_hz: must be 0..100"},
         BadCase{valid_toml() + "[avatar]\ncalibrate_s = 11\n", "avatar.calibrate_s"},
+        BadCase{valid_toml() + "min_face_px = 10\n", "tracker.min_face_px: must be 20..2000"},
+        BadCase{valid_toml() + "min_face_px = \"small\"\n",
+                "tracker.min_face_px: expected a number"},
         BadCase{valid_toml() + "[camera]\nx = 1\n", "camera: unknown section"},
         BadCase{R"([input]
 source = "a.mp4"

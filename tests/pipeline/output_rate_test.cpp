@@ -269,6 +269,7 @@ class NoFaceTracker : public tracker::FaceTracker {
     return state;
   }
   tracker::TrackTiming last_timing() const override { return {}; }
+  void recalibrate() override {}
 };
 
 class SlowRenderer : public avatar::Renderer {

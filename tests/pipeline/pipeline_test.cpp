@@ -81,6 +81,7 @@ class FakeTracker : public tracker::FaceTracker {
     return s;
   }
   tracker::TrackTiming last_timing() const override { return {}; }
+  void recalibrate() override {}
 
  private:
   int lost_from_, lost_to_, delay_ms_;
@@ -121,6 +122,25 @@ class ThrowingTracker : public FakeTracker {
 
  private:
   std::uint64_t throw_on_;
+};
+// Asks for a recalibration (as SIGUSR1 does) while tracking frame `ask_on`,
+// and records the frames the recalibration reached it before.
+class RecalibratedTracker : public FakeTracker {
+ public:
+  RecalibratedTracker(PipelineControl* control, std::uint64_t ask_on,
+                      std::vector<std::uint64_t>* reached_before)
+      : FakeTracker(99, 99), control_(control), ask_on_(ask_on), reached_(reached_before) {}
+  tracker::FaceState track(const cv::Mat& gray, std::int64_t t_us, std::uint64_t seq) override {
+    if (seq == ask_on_) control_->recalibrations.fetch_add(1);
+    next_ = seq + 1;
+    return FakeTracker::track(gray, t_us, seq);
+  }
+  void recalibrate() override { reached_->push_back(next_); }
+
+ private:
+  PipelineControl* control_;
+  std::uint64_t ask_on_, next_ = 0;
+  std::vector<std::uint64_t>* reached_;
 };
 class ThrowingRenderer : public FakeRenderer {
  public:
@@ -267,6 +287,20 @@ TEST(Pipeline, AFrameTheTrackerThrowsOnIsNotTrackedAndTheNextOnesAre) {
   EXPECT_TRUE(tracked_by_frame[6]);
   EXPECT_TRUE(tracked_by_frame[8]);
   EXPECT_EQ(pts.size(), 60u);  // the output went on to the source's end
+}
+
+// A recalibration request reaches the tracker once, before its next frame.
+TEST(Pipeline, ARecalibrationRequestReachesTheTrackerOnceBeforeItsNextFrame) {
+  std::vector<std::int64_t> pts;
+  std::vector<std::uint64_t> reached_before;
+  PipelineControl control;
+  PipelineOptions options;
+  options.pacing = Pacing::kAsFastAsPossible;
+  run_pipeline(
+      fake_parts(std::make_unique<FakeSource>(30, 15),
+                 std::make_unique<RecalibratedTracker>(&control, 10, &reached_before), &pts),
+      options, control);
+  EXPECT_EQ(reached_before, std::vector<std::uint64_t>{11});
 }
 
 // The render loop runs on the caller's thread: its exception reaches the

@@ -30,7 +30,7 @@ TEST(ExpressionMeasures, NeutralFaceIsNeutralAndRaisedBrowsRead) {
   EXPECT_NEAR(n.mouth_open, 0.0, 1e-9);
   EXPECT_NEAR(n.mouth_wide, 0.0, 1e-9);
   RawMeasures raised = neutral_face();
-  raised.brow_left *= 1.125;  // half of a full raise
+  raised.brow_left *= 1.2;  // half of a full raise
   raised.mouth_width *= 1.25;
   const NormalizedMeasures r = normalize_measures(raised, neutral_face(), HeadPose{});
   EXPECT_NEAR(r.brow_raise_left, 0.5, 1e-9);
