@@ -1,86 +1,114 @@
 #include "avatar/params.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace toonface::avatar {
 namespace {
 
-Error out_of_range(std::string_view name, double value, const char* range) {
-  return Error{"rig parameter '" + std::string(name) + "': " + std::to_string(value) +
-               " is outside " + range};
+std::string number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", v);
+  return text;
+}
+
+struct Range {
+  double min;
+  double max;
+};
+
+// One name of kParamNames, or a name for both sides (eye_open, brow).
+struct Named {
+  std::string_view name;
+  double RigParams::*field;
+  int index;
+  double RigParams::*other_field = nullptr;
+  int other_index = -1;
+};
+
+constexpr Named kNamed[] = {
+    {"yaw", &RigParams::yaw_deg, kYaw},
+    {"pitch", &RigParams::pitch_deg, kPitch},
+    {"roll", &RigParams::roll_deg, kRoll},
+    {"eye_open_left", &RigParams::eye_open_left, kEyeOpenL},
+    {"eye_open_right", &RigParams::eye_open_right, kEyeOpenR},
+    {"eye_open", &RigParams::eye_open_left, kEyeOpenL, &RigParams::eye_open_right, kEyeOpenR},
+    {"brow_left", &RigParams::brow_left, kBrowL},
+    {"brow_right", &RigParams::brow_right, kBrowR},
+    {"brow", &RigParams::brow_left, kBrowL, &RigParams::brow_right, kBrowR},
+    {"mouth_open", &RigParams::mouth_open, kMouthOpen},
+    {"mouth_wide", &RigParams::mouth_wide, kMouthWide},
+    {"smile", &RigParams::smile, kSmile},
+    {"gaze_x", &RigParams::gaze_x, kGazeX},
+    {"gaze_y", &RigParams::gaze_y, kGazeY},
+    {"breath", &RigParams::breath, kBreath},
+};
+
+bool is_angle(int index) {
+  return index == kYaw || index == kPitch || index == kRoll;
+}
+
+// What RigParams can hold, for a parameter without a rig.
+Range unbound_range(int index) {
+  if (is_angle(index)) return {-90, 90};
+  if (index == kMouthWide || index == kGazeX || index == kGazeY) return {-1, 1};
+  return {0, 1};
+}
+
+// What `rig` draws: beyond it, the renderer clamps.
+Range rig_range(const Rig& rig, int index) {
+  Range r{rig.params[static_cast<std::size_t>(index)].min,
+          rig.params[static_cast<std::size_t>(index)].max};
+  const double head = index == kYaw ? rig.max_yaw_deg : index == kPitch ? rig.max_pitch_deg : 0;
+  if (head > 0) r = {std::max(r.min, -head), std::min(r.max, head)};
+  return r;
 }
 
 }  // namespace
 
 Result<RigParams> apply_param(RigParams params, std::string_view name, double value,
                               const Rig* rig) {
-  const bool is_angle = name == "yaw" || name == "pitch" || name == "roll";
-  if (!std::isfinite(value)) {
-    return Error{"rig parameter '" + std::string(name) + "': value is not a finite number"};
-  }
-  if (is_angle) {
-    if (std::abs(value) > 90) return out_of_range(name, value, "-90..90 degrees");
-    if (name == "yaw") params.yaw_deg = value;
-    if (name == "pitch") params.pitch_deg = value;
-    if (name == "roll") params.roll_deg = value;
-    return params;
-  }
-  struct Unit {
-    std::string_view name;
-    double* first;
-    double* second;
+  const std::string quoted = "rig parameter '" + std::string(name) + "'";
+  if (!std::isfinite(value)) return Error{quoted + ": value is not a finite number"};
+  const auto check = [&](Range r, const char* unit) -> std::optional<Error> {
+    if (value >= r.min && value <= r.max) return std::nullopt;
+    std::string where = rig != nullptr ? " (what rig '" + rig->name + "' draws)" : "";
+    return Error{quoted + ": " + number(value) + " is outside " + number(r.min) + ".." +
+                 number(r.max) + unit + where};
   };
-  const Unit units[] = {
-      {"eye_open_left", &params.eye_open_left, nullptr},
-      {"eye_open_l", &params.eye_open_left, nullptr},
-      {"eye_open_r", &params.eye_open_right, nullptr},
-      {"brow_l", &params.brow_left, nullptr},
-      {"brow_r", &params.brow_right, nullptr},
-      {"breath", &params.breath, nullptr},
-      {"eye_open_right", &params.eye_open_right, nullptr},
-      {"eye_open", &params.eye_open_left, &params.eye_open_right},
-      {"brow_left", &params.brow_left, nullptr},
-      {"brow_right", &params.brow_right, nullptr},
-      {"brow", &params.brow_left, &params.brow_right},
-      {"mouth_open", &params.mouth_open, nullptr},
-      {"smile", &params.smile, nullptr},
-  };
-  const Unit signed_units[] = {
-      {"mouth_wide", &params.mouth_wide, nullptr},
-      {"gaze_x", &params.gaze_x, nullptr},
-      {"gaze_y", &params.gaze_y, nullptr},
-  };
-  for (const Unit& unit : signed_units) {
-    if (unit.name != name) continue;
-    if (value < -1 || value > 1) return out_of_range(name, value, "-1..1");
-    *unit.first = value;
+  for (const Named& n : kNamed) {
+    if (n.name != name) continue;
+    Range r = rig != nullptr ? rig_range(*rig, n.index) : unbound_range(n.index);
+    if (n.other_index >= 0) {
+      const Range o =
+          rig != nullptr ? rig_range(*rig, n.other_index) : unbound_range(n.other_index);
+      r = {std::max(r.min, o.min), std::min(r.max, o.max)};
+    }
+    if (auto bad = check(r, is_angle(n.index) ? " degrees" : "")) return *bad;
+    params.*n.field = value;
+    if (n.other_field != nullptr) params.*n.other_field = value;
     return params;
   }
   if (rig != nullptr) {
     const int index = rig->param_index(name);
     if (index >= kStandardParamCount) {
-      const ParamRange& range = rig->params[index];
-      if (value < range.min || value > range.max) {
-        const std::string text = std::to_string(range.min) + ".." + std::to_string(range.max);
-        return out_of_range(name, value, text.c_str());
-      }
+      const ParamRange& range = rig->params[static_cast<std::size_t>(index)];
+      if (auto bad = check({range.min, range.max}, "")) return *bad;
       params.extra.emplace_back(std::string(name), value);
       return params;
     }
   }
-  for (const Unit& unit : units) {
-    if (unit.name != name) continue;
-    if (value < 0 || value > 1) return out_of_range(name, value, "0..1");
-    *unit.first = value;
-    if (unit.second != nullptr) *unit.second = value;
-    return params;
+  for (int i = 0; i < kStandardParamCount; ++i) {
+    if (kStandardParamNames[static_cast<std::size_t>(i)] == name)
+      return Error{quoted + ": that is a rig file's key; the parameter is " +
+                   std::string(kParamNames[static_cast<std::size_t>(i)])};
   }
-  return Error{
-      "rig parameter '" + std::string(name) +
-      "': unknown (expected yaw, pitch, roll, eye_open, eye_open_left, eye_open_right, "
-      "brow, brow_left, brow_right, mouth_open, mouth_wide, smile, gaze_x, gaze_y, breath or "
-      "one of the rig's free parameters)"};
+  return Error{quoted +
+               ": unknown (expected yaw, pitch, roll, eye_open, eye_open_left, eye_open_right, "
+               "brow, brow_left, brow_right, mouth_open, mouth_wide, smile, gaze_x, gaze_y, "
+               "breath or one of the rig's free parameters)"};
 }
 
 }  // namespace toonface::avatar

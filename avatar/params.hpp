@@ -1,4 +1,4 @@
-// RigParams by name, for the command line and config files.
+// RigParams by name, for the command line.
 #pragma once
 
 #include <string_view>
@@ -10,13 +10,17 @@
 namespace toonface::avatar {
 
 // Returns `params` with the parameter `name` set to `value`.
-// Names: yaw, pitch, roll (degrees, within +-90); eye_open_left (or
-// eye_open_l), eye_open_right (eye_open_r), eye_open (both), brow_left
-// (brow_l), brow_right (brow_r), brow (both), mouth_open, smile, breath
-// (0..1); mouth_wide, gaze_x, gaze_y (-1..1); with a rig, also its free
-// parameters (within their declared range).
-// Fails with an Error naming the parameter when the name is unknown or the
-// value is out of range (or not finite).
+// Names (kParamNames): yaw, pitch, roll (degrees), eye_open_left,
+// eye_open_right, brow_left, brow_right, mouth_open, mouth_wide, smile,
+// gaze_x, gaze_y, breath; eye_open and brow set both sides; with a rig, also
+// its free parameters.
+// Accepted range: with a rig, what it draws (its parameter range; yaw and
+// pitch also within its head's max_yaw_deg / max_pitch_deg), since anything
+// beyond would be clamped; without one, what RigParams holds (angles within
+// +-90, mouth_wide and gaze within -1..1, the rest 0..1).
+// Fails with an Error naming the parameter and the accepted range when the
+// value is outside it (or not finite), and when the name is unknown (a rig
+// file's short key such as eye_open_l is answered with the parameter's name).
 Result<RigParams> apply_param(RigParams params, std::string_view name, double value,
                               const Rig* rig = nullptr);
 

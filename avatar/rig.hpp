@@ -38,9 +38,17 @@ enum StandardParam : int {
   kBreath,
   kStandardParamCount
 };
+// The rig file's keys for them (a blendshape's "param", "parameters"): short
+// `_l`/`_r` suffixes, which mirror_of swaps.
 inline constexpr std::array<std::string_view, kStandardParamCount> kStandardParamNames = {
     "yaw",        "pitch",      "roll",  "eye_open_l", "eye_open_r", "brow_l", "brow_r",
     "mouth_open", "mouth_wide", "smile", "gaze_x",     "gaze_y",     "breath"};
+// Their names everywhere outside rig files: `render -p`, the params log,
+// the docs (and RigParams' fields).
+inline constexpr std::array<std::string_view, kStandardParamCount> kParamNames = {
+    "yaw",       "pitch",      "roll",       "eye_open_left", "eye_open_right",
+    "brow_left", "brow_right", "mouth_open", "mouth_wide",    "smile",
+    "gaze_x",    "gaze_y",     "breath"};
 
 struct Vec3 {
   double x = 0;

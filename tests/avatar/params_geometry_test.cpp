@@ -6,6 +6,7 @@
 
 #include "avatar/geometry.hpp"
 #include "avatar/params.hpp"
+#include "avatar/rig.hpp"
 
 namespace toonface::avatar {
 namespace {
@@ -49,6 +50,39 @@ TEST(ApplyParam, ErrorsNameTheParameter) {
   auto unknown = apply_param({}, "nose", 0.5);
   ASSERT_FALSE(unknown.ok());
   EXPECT_NE(unknown.error().message.find("'nose'"), std::string::npos);
+}
+
+// With a rig, the accepted range is what the rig draws: the renderer would
+// clamp anything beyond, so `yaw=60` used to draw 45 without a word.
+TEST(ApplyParam, WithARigTheRangeIsWhatItDraws) {
+  auto rig = load_rig(std::string(TOONFACE_SOURCE_DIR) + "/models/rigs/kid.json");
+  ASSERT_TRUE(rig.ok()) << rig.error().message;
+  EXPECT_TRUE(apply_param({}, "yaw", 45, &rig.value()).ok());
+  auto yaw = apply_param({}, "yaw", 60, &rig.value());
+  ASSERT_FALSE(yaw.ok());
+  EXPECT_NE(yaw.error().message.find("'yaw': 60 is outside -45..45 degrees"), std::string::npos)
+      << yaw.error().message;
+  rig->max_yaw_deg = 30;  // the head's limit narrows the parameter's
+  yaw = apply_param({}, "yaw", 40, &rig.value());
+  ASSERT_FALSE(yaw.ok());
+  EXPECT_NE(yaw.error().message.find("-30..30"), std::string::npos) << yaw.error().message;
+  auto gaze = apply_param({}, "gaze_x", -1.5, &rig.value());
+  ASSERT_FALSE(gaze.ok());
+  EXPECT_NE(gaze.error().message.find("-1..1"), std::string::npos) << gaze.error().message;
+  EXPECT_EQ(apply_param({}, "blush", 0.5, &rig.value()).value().extra.size(), 1u);
+}
+
+// One set of names: the rig file's short keys are not parameter names.
+TEST(ApplyParam, RigFileKeysAreAnsweredWithTheParameterName) {
+  for (const auto& [key, name] : {std::pair{"eye_open_l", "eye_open_left"},
+                                  {"eye_open_r", "eye_open_right"},
+                                  {"brow_l", "brow_left"},
+                                  {"brow_r", "brow_right"}}) {
+    auto r = apply_param({}, key, 0.5);
+    ASSERT_FALSE(r.ok()) << key;
+    EXPECT_NE(r.error().message.find(std::string("the parameter is ") + name), std::string::npos)
+        << r.error().message;
+  }
 }
 
 double triangles_area(const std::vector<Vec2>& pts, const std::vector<int>& idx) {
