@@ -242,8 +242,9 @@ std::vector<Annotated> read_annotated(const fs::path& dir, int every) {
   return out;
 }
 
-// Measures 1 and 2.
-void still_measures(const std::string& root, int every, const std::string& per_face_path) {
+// Measures 1 (coverage) and 2 (NME), each printed only when asked for.
+void still_measures(const std::string& root, int every, const std::string& per_face_path,
+                    bool coverage, bool accuracy) {
   auto naive = make_naive();
   auto ours = make(default_settings());
   if (!naive || !ours) return;
@@ -285,21 +286,24 @@ void still_measures(const std::string& root, int every, const std::string& per_f
                  << '\n';
     }
     const double n = static_cast<double>(images.size());
-    std::printf(
-        "[1] coverage %-5s: ours %d/%zu (%.1f%%)  | baseline plain dlib %d/%zu (%.1f%%)  goal >= "
-        "95%%\n",
-        set, found_ours, images.size(), 100 * found_ours / n, found_base, images.size(),
-        100 * found_base / n);
-    std::printf(
-        "[2] NME %-5s: ours %.2f%% mean (median %.2f%%) on %d found; on the baseline's %zu faces "
-        "%.2f%%"
-        "  | baseline %.2f%% mean (median %.2f%%)  goal <= 2.5%%\n",
-        set, 100 * mean(nme_ours), 100 * median(nme_ours), found_ours, nme_ours_on_base.size(),
-        100 * mean(nme_ours_on_base), 100 * mean(nme_base), 100 * median(nme_base));
-    std::printf(
-        "[2] NME %-5s: ours after the similarity that best fits it to the truth (shape error "
-        "alone) %.2f%%\n",
-        set, 100 * mean(nme_ours_shape));
+    if (coverage)
+      std::printf(
+          "[1] coverage %-5s: ours %d/%zu (%.1f%%)  | baseline plain dlib %d/%zu (%.1f%%)  goal >= "
+          "95%%\n",
+          set, found_ours, images.size(), 100 * found_ours / n, found_base, images.size(),
+          100 * found_base / n);
+    if (accuracy)
+      std::printf(
+          "[2] NME %-5s: ours %.2f%% mean (median %.2f%%) on %d found; on the baseline's %zu faces "
+          "%.2f%%"
+          "  | baseline %.2f%% mean (median %.2f%%)  goal <= 2.5%%\n",
+          set, 100 * mean(nme_ours), 100 * median(nme_ours), found_ours, nme_ours_on_base.size(),
+          100 * mean(nme_ours_on_base), 100 * mean(nme_base), 100 * median(nme_base));
+    if (accuracy)
+      std::printf(
+          "[2] NME %-5s: ours after the similarity that best fits it to the truth (shape error "
+          "alone) %.2f%%\n",
+          set, 100 * mean(nme_ours_shape));
     std::fflush(stdout);
   }
 }
@@ -373,10 +377,26 @@ void lag_measure(const std::string& root) {
       auto l = naive->run(g);
       nv.push_back(l ? tracker::estimate_pose(*l, mapping).yaw_deg : NAN);
     }
-    auto r_with = [&](const std::vector<double>& v) {
+    // Where CLM trusts its own fit: success 1 in video14_fp.txt, one frame
+    // clear of each failure (the flag lags a frame), as docs/pose.md and the
+    // tests compare.
+    std::vector<bool> trusted(ref.size(), true);
+    {
+      std::ifstream fp(root + "/video/webcam/clm_reference/video14_fp.txt");
+      for (std::string l; std::getline(fp, l);) {
+        std::istringstream f(l);
+        long frame = 0, success = 1;  // frames count from 1
+        if (!(f >> frame >> success) || success != 0) continue;
+        for (long k = frame - 2; k <= frame; ++k)
+          if (k >= 0 && k < static_cast<long>(trusted.size())) trusted[k] = false;
+      }
+    }
+    auto r_with = [&](const std::vector<double>& v, bool trusted_only, size_t* count) {
       std::vector<double> a, b;
       for (size_t i = 0; i < v.size() && i < ref.size(); ++i)
-        if (!std::isnan(v[i])) a.push_back(v[i]), b.push_back(ref[i]);
+        if (!std::isnan(v[i]) && (trusted[i] || !trusted_only))
+          a.push_back(v[i]), b.push_back(ref[i]);
+      if (count != nullptr) *count = a.size();
       const double ma = mean(a), mb = mean(b);
       double sab = 0, saa = 0, sbb = 0;
       for (size_t i = 0; i < a.size(); ++i)
@@ -384,9 +404,15 @@ void lag_measure(const std::string& root) {
             sbb += (b[i] - mb) * (b[i] - mb);
       return sab / std::sqrt(saa * sbb);
     };
+    size_t n_trusted = 0, n_all = 0;
+    const double r_trusted = r_with(smooth, true, &n_trusted);
+    const double r_all = r_with(smooth, false, &n_all);
     std::printf(
-        "[4] yaw vs CLM Ry on video14: r = %.3f smoothed, %.3f unsmoothed  | naive loop %.3f\n",
-        r_with(smooth), r_with(raw), r_with(nv));
+        "[4] yaw vs CLM Ry on video14, Pearson r (smoothed, unsmoothed | naive loop): %.3f, %.3f"
+        " | %.3f over the %zu tracked frames where CLM's success flag holds (one frame clear of"
+        " its failures); %.3f, %.3f | %.3f over all %zu tracked frames\n",
+        r_trusted, r_with(raw, true, nullptr), r_with(nv, true, nullptr), n_trusted, r_all,
+        r_with(raw, false, nullptr), r_with(nv, false, nullptr), n_all);
   }
   const int d = tracker::trailing_frames(raw, smooth);
   std::printf(
@@ -617,7 +643,8 @@ int run_eval(const EvalArgs& args) {
   std::set<int> want(args.measures.begin(), args.measures.end());
   auto on = [&](int m) { return want.empty() || want.count(m) != 0; };
   std::printf("toonface eval on %s (each figure with its baseline from this run)\n", root.c_str());
-  if (on(1) || on(2)) still_measures(root, std::max(1, args.afw_every), args.per_face_path);
+  if (on(1) || on(2))
+    still_measures(root, std::max(1, args.afw_every), args.per_face_path, on(1), on(2));
   if (on(3)) stability_measure(root);
   if (on(4)) lag_measure(root);
   if (on(5)) pose_measure(root);
