@@ -80,6 +80,13 @@ Result<PipelineParts> assemble_pipeline(const Config& config, bool realtime_inpu
   auto face_tracker = tracker::FaceTracker::create(settings);
   if (!face_tracker.ok()) return face_tracker.error();
   parts.tracker = std::move(face_tracker.value());
+  spdlog::debug(
+      "tracker: {} pose, detect scale {}, min confidence {}, rigid filter {} Hz / beta {}, shape "
+      "filter {} Hz / beta {}, {} acquisition",
+      config.tracker.pose_estimator, config.tracker.detect_scale, config.tracker.min_confidence,
+      config.tracker.rigid_min_cutoff_hz, config.tracker.rigid_beta,
+      config.tracker.shape_min_cutoff_hz, config.tracker.shape_beta,
+      settings.deterministic_acquisition ? "deterministic" : "live");
 
   avatar::RenderSettings render;
   render.width_px = config.output.width_px;
@@ -106,6 +113,11 @@ Result<PipelineParts> assemble_pipeline(const Config& config, bool realtime_inpu
     auto sink = io::open_sink(spec.value(), sink_options);
     if (!sink.ok()) return sink.error();
     spdlog::info("output: {}", sink.value()->describe());
+    spdlog::debug("output {}: {}x{} at {} fps, {} kbit/s (files, RTP), {} (v4l2), {}", target,
+                  sink_options.width_px, sink_options.height_px, sink_options.fps,
+                  sink_options.bitrate_kbps, config.output.v4l2_format,
+                  sink.value()->wants_fixed_rate() ? "written at a fixed rate by the output thread"
+                                                   : "written by the render loop");
     parts.sinks.push_back(std::move(sink.value()));
   }
   return parts;

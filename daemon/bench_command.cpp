@@ -31,7 +31,7 @@ int run_bench(const BenchArgs& args) {
       return run_bench(pinned);
     });
   }
-  setup_logging("warn");
+  set_log_level("warn");
 
   Config config = default_config();
   config.input.source = args.input;
@@ -41,8 +41,7 @@ int run_bench(const BenchArgs& args) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) {
-    std::fprintf(stderr, "toonface: %s: cannot create the folder (%s)\n", dir.c_str(),
-                 ec.message().c_str());
+    print_error(dir.string() + ": cannot create the folder (" + ec.message() + ")");
     return kExitFailure;
   }
   // Removed on every return, when the bench made it.
@@ -56,7 +55,7 @@ int run_bench(const BenchArgs& args) {
   config.output.targets = {(dir / "bench.mp4").string()};
   auto validated = validate_config(config, "bench");
   if (!validated.ok()) {
-    std::fprintf(stderr, "toonface: %s\n", validated.error().message.c_str());
+    print_error(validated.error().message);
     return kExitUsage;
   }
   config = validated.value().config;
@@ -64,7 +63,7 @@ int run_bench(const BenchArgs& args) {
   // Stage by stage, sequentially, each frame through every stage.
   auto parts = assemble_pipeline(config, false);
   if (!parts.ok()) {
-    std::fprintf(stderr, "toonface: %s\n", parts.error().message.c_str());
+    print_error(parts.error().message);
     return kExitFailure;
   }
   PipelineParts& p = parts.value();
@@ -78,7 +77,7 @@ int run_bench(const BenchArgs& args) {
     const auto t0 = std::chrono::steady_clock::now();
     auto read = p.source->read(pool);
     if (!read.ok()) {
-      std::fprintf(stderr, "toonface: %s\n", read.error().message.c_str());
+      print_error(read.error().message);
       return kExitFailure;
     }
     if (!read.value()) break;
@@ -119,7 +118,7 @@ int run_bench(const BenchArgs& args) {
   // End to end: the real threaded pipeline, replay as fast as possible.
   auto e2e_parts = assemble_pipeline(config, false);
   if (!e2e_parts.ok()) {
-    std::fprintf(stderr, "toonface: %s\n", e2e_parts.error().message.c_str());
+    print_error(e2e_parts.error().message);
     return kExitFailure;
   }
   PipelineOptions options;

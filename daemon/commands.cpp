@@ -4,9 +4,11 @@
 #include <systemd/sd-daemon.h>
 
 #include <atomic>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -27,10 +29,6 @@ namespace toonface::daemon {
 namespace {
 
 namespace fs = std::filesystem;
-
-void print_error(const std::string& message) {
-  std::fprintf(stderr, "toonface: %s\n", message.c_str());
-}
 
 void log_report(const PipelineReport& r) {
   const double tracked_pct =
@@ -82,7 +80,7 @@ std::unique_ptr<Preview> open_preview(bool wanted, const OutputConfig& output) {
   auto preview =
       Preview::open(PreviewOptions{.width_px = output.width_px, .height_px = output.height_px});
   if (!preview.ok()) {
-    print_error("--preview: " + preview.error().message + "; running without the window");
+    print_warning("--preview: " + preview.error().message + "; running without the window");
     return nullptr;
   }
   return std::move(preview.value());
@@ -96,6 +94,57 @@ std::function<void(const ImageView&)> preview_tap(Preview* preview) {
 
 void log_preview(const Preview* preview) {
   if (preview != nullptr) spdlog::info("preview: {} frames drawn", preview->frames_drawn());
+}
+
+// The replay's --output/--sdp mistakes, named by flag: a usage error, found
+// before anything is opened.
+std::optional<std::string> check_output_flags(const std::vector<std::string>& outputs,
+                                              const std::string& sdp_path) {
+  std::string rtp_target;
+  for (const auto& target : outputs) {
+    auto spec = io::parse_output_url(target);
+    if (!spec.ok()) return "--output " + spec.error().message;
+    if (spec.value().kind == io::SinkKind::kRtp && rtp_target.empty()) rtp_target = target;
+  }
+  if (!rtp_target.empty() && sdp_path.empty())
+    return "--sdp FILE: required with the rtp:// output " + rtp_target +
+           " (receivers open the stream from it)";
+  if (rtp_target.empty() && !sdp_path.empty())
+    return "--sdp " + sdp_path + ": describes an RTP stream, but no --output is rtp://HOST:PORT";
+  return std::nullopt;
+}
+
+// An image for the tracker, or why not, in one line naming the file (OpenCV
+// itself would only log a warning and return an empty image).
+Result<cv::Mat> read_gray_image(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) return Error{path + ": is a folder, not an image"};
+  std::ifstream file(path, std::ios::binary);
+  if (!file) return Error{path + ": cannot open the image: " + std::strerror(errno)};
+  const std::vector<char> bytes{std::istreambuf_iterator<char>(file),
+                                std::istreambuf_iterator<char>()};
+  if (file.bad()) return Error{path + ": cannot read the image: " + std::strerror(errno)};
+  cv::Mat gray;
+  try {
+    gray = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
+  } catch (const cv::Exception& e) {
+    return Error{path + ": cannot decode the image (" + e.msg + ")"};
+  }
+  if (gray.empty()) return Error{path + ": not an image (no decoder recognises its contents)"};
+  return gray;
+}
+
+// --config's settings, or the defaults; the log level is applied.
+std::optional<Config> config_or_report(const std::string& path) {
+  if (path.empty()) return default_config();
+  auto loaded = load_config(path);
+  if (!loaded.ok()) {
+    print_error(loaded.error().message);
+    return std::nullopt;
+  }
+  set_log_level(loaded.value().config.log.level);
+  for (const auto& note : loaded.value().adjustments) spdlog::warn("adjusted {}", note);
+  return loaded.value().config;
 }
 
 }  // namespace
@@ -114,6 +163,10 @@ std::optional<SizePx> parse_size(const std::string& text) {
 }
 
 int run_replay(const ReplayArgs& args) {
+  if (auto misuse = check_output_flags(args.outputs, args.sdp_path)) {
+    print_error(*misuse);
+    return kExitUsage;
+  }
   Config config = default_config();
   if (!args.config_path.empty()) {
     auto loaded = load_config(args.config_path);
@@ -128,17 +181,25 @@ int run_replay(const ReplayArgs& args) {
   config.input.loop = false;
   config.output.targets = args.outputs;
   config.output.sdp_path = args.sdp_path;
-  config.output.fps = args.fps;
-  config.output.width_px = args.width_px;
-  config.output.height_px = args.height_px;
+  if (args.fps > 0) config.output.fps = args.fps;
+  if (args.width_px > 0) {
+    config.output.width_px = args.width_px;
+    config.output.height_px = args.height_px;
+  }
   auto validated = validate_config(config, "replay");
   if (!validated.ok()) {
     print_error(validated.error().message);
     return kExitUsage;
   }
   config = validated.value().config;
-  setup_logging(config.log.level);
-  for (const auto& note : validated.value().adjustments) spdlog::warn("adjusted {}", note);
+  set_log_level(config.log.level);
+  for (std::string note : validated.value().adjustments) {
+    // An odd --size is the flag's, not the config's.
+    if (args.width_px > 0 && note.starts_with("output."))
+      note = "--size " + std::to_string(args.width_px) + "x" + std::to_string(args.height_px) +
+             ": " + note.substr(std::string("output.").size());
+    spdlog::warn("adjusted {}", note);
+  }
 
   PipelineControl control;
   std::atomic<bool> interrupted{false};
@@ -214,7 +275,7 @@ int run_daemon(const RunArgs& args) {
     return kExitUsage;
   }
   Config config = loaded.value().config;
-  setup_logging(config.log.level);
+  set_log_level(config.log.level);
   for (const auto& note : loaded.value().adjustments) spdlog::warn("adjusted {}", note);
 
   PipelineControl control;
@@ -235,6 +296,16 @@ int run_daemon(const RunArgs& args) {
     set_log_level(next.log.level);
     std::lock_guard lock(reload_mutex);
     const Config& running = rebuild_with ? *rebuild_with : config;
+    spdlog::debug(
+        "reload of {}: input {}, output {}, tracker {}, rig/background {}, log level {} -> {}",
+        args.config_path, next.input == running.input ? "unchanged" : "changed",
+        next.output == running.output ? "unchanged" : "changed",
+        next.tracker == running.tracker ? "unchanged" : "changed",
+        next.avatar.rig == running.avatar.rig &&
+                next.avatar.background_rgba == running.avatar.background_rgba
+            ? "unchanged"
+            : "changed",
+        running.log.level, next.log.level);
     // The avatar's other settings (the mapper's) and the log level are
     // applied live; anything else needs the parts made again.
     const bool same_parts = next.input == running.input && next.output == running.output &&
@@ -316,18 +387,20 @@ int run_daemon(const RunArgs& args) {
 }
 
 int run_track_image(const TrackImageArgs& args) {
-  auto face_tracker = create_tracker_or_report(default_config());
+  const std::optional<Config> config = config_or_report(args.config_path);
+  if (!config) return kExitUsage;
+  auto face_tracker = create_tracker_or_report(*config);
   if (!face_tracker) return kExitFailure;
   int status = kExitOk;
   for (const auto& path : args.images) {
-    const cv::Mat gray = cv::imread(path, cv::IMREAD_GRAYSCALE);
-    if (gray.empty()) {
-      print_error(path + ": cannot read the image");
+    auto gray = read_gray_image(path);
+    if (!gray.ok()) {
+      print_error(gray.error().message);
       status = kExitFailure;
       continue;
     }
     nlohmann::json faces = nlohmann::json::array();
-    for (const auto& face : face_tracker->find_faces(gray, args.assume_face))
+    for (const auto& face : face_tracker->find_faces(gray.value(), args.assume_face))
       faces.push_back(face_json(face));
     std::cout << nlohmann::json{{"file", path}, {"faces", std::move(faces)}}.dump() << '\n';
   }
@@ -335,12 +408,14 @@ int run_track_image(const TrackImageArgs& args) {
 }
 
 int run_track_video(const TrackVideoArgs& args) {
+  const std::optional<Config> config = config_or_report(args.config_path);
+  if (!config) return kExitUsage;
   auto source = io::open_file_source(args.input, io::FileSourceOptions{});
   if (!source.ok()) {
     print_error(source.error().message);
     return kExitFailure;
   }
-  auto face_tracker = create_tracker_or_report(default_config());
+  auto face_tracker = create_tracker_or_report(*config);
   if (!face_tracker) return kExitFailure;
   const io::SourceInfo& info = source.value()->info();
   io::FramePool pool(2, static_cast<std::size_t>(info.width_px) * info.height_px * 3);
@@ -365,6 +440,15 @@ int run_track_video(const TrackVideoArgs& args) {
 int run_render(const RenderArgs& args) {
   if (args.out_path.empty() == args.sheet_path.empty()) {
     print_error("render: give --out FILE.png or --sheet FILE.png");
+    return kExitUsage;
+  }
+  // Checked before anything is drawn: OpenCV throws on a name it has no
+  // writer for.
+  const bool sheet = !args.sheet_path.empty();
+  const std::string& image_path = sheet ? args.sheet_path : args.out_path;
+  if (!cv::haveImageWriter(image_path)) {
+    print_error(std::string(sheet ? "--sheet " : "--out ") + image_path +
+                ": no image format for this file name (give it an extension, e.g. .png)");
     return kExitUsage;
   }
   // A bare name is one of the shipped rigs, as in the config's avatar.rig.
@@ -404,8 +488,15 @@ int run_render(const RenderArgs& args) {
                        stride_bytes);
     cv::Mat bgra;
     cv::cvtColor(rgba, bgra, cv::COLOR_RGBA2BGRA);
-    if (!cv::imwrite(path, bgra)) {
-      print_error(path + ": cannot write the image");
+    bool written = false;
+    std::string why = "cannot write the image";
+    try {
+      written = cv::imwrite(path, bgra);
+    } catch (const cv::Exception& e) {
+      why += " (" + e.msg + ")";
+    }
+    if (!written) {
+      print_error(path + ": " + why);
       return kExitFailure;
     }
     return kExitOk;

@@ -27,33 +27,41 @@ struct ReplayArgs {
   std::vector<std::string> outputs;
   std::string sdp_path;
   bool realtime = false;
-  int fps = 30;
-  int width_px = 640;
-  int height_px = 480;
-  std::string config_path;  // optional: tracker/avatar settings from a file
-  bool preview = false;     // a window showing the avatar, when there is a display
+  // 0: the config's output.fps / output.width and height (30, 640x480 by
+  // default); else these override it.
+  int fps = 0;
+  int width_px = 0;
+  int height_px = 0;
+  // Optional: a config file for everything but [input] and the output's
+  // targets and SDP (the clip, --output and --sdp take their place).
+  std::string config_path;
+  bool preview = false;  // a window showing the avatar, when there is a display
   // Optional: one JSON line per rendered frame, the rig parameters drawn
   // (`{"tick":N,"t_ms":...,"tracked":bool,"params":{...}}`).
   std::string params_log_path;
 };
 int run_replay(const ReplayArgs& args);
 
+// An image that cannot be read gets one error line and is skipped; the
+// others are still tracked, and the exit code is then 1.
 struct TrackImageArgs {
   std::vector<std::string> images;
   bool assume_face = false;
+  std::string config_path;  // optional: its [tracker] (and [log]) settings
 };
 int run_track_image(const TrackImageArgs& args);
 
 struct TrackVideoArgs {
   std::string input;
+  std::string config_path;  // optional: its [tracker] (and [log]) settings
 };
 int run_track_video(const TrackVideoArgs& args);
 
 struct RenderArgs {
   std::vector<std::string> params;  // NAME=VALUE
   std::string out_path;
-  std::string sheet_path;  // a contact sheet instead of one frame (cells of the size)
-  std::string rig;         // a rig name or path; empty: the default rig
+  std::string sheet_path;   // a contact sheet instead of one frame (cells of the size)
+  std::string rig = "kid";  // a rig name (models/rigs/NAME.json) or a rig file path
   int width_px = 640;
   int height_px = 480;
 };

@@ -12,6 +12,8 @@
 #include <sstream>
 #include <utility>
 
+#include "daemon/io/sink.hpp"
+
 namespace toonface::daemon {
 namespace {
 
@@ -114,7 +116,9 @@ class TableReader {
 std::string resolve(const std::string& path, const std::string& base_dir) {
   if (path.empty() || base_dir.empty()) return path;
   fs::path p(path);
-  if (p.is_absolute() || path.starts_with("v4l2:") || path.starts_with("rtp://")) return path;
+  // Any URL stays as written, so an unknown scheme is reported as given.
+  if (p.is_absolute() || path.starts_with("v4l2:") || path.find("://") != std::string::npos)
+    return path;
   return (fs::path(base_dir) / p).lexically_normal().string();
 }
 
@@ -251,6 +255,8 @@ Result<LoadedConfig> validate_config(Config config, const std::string& origin) {
   if (out.targets.empty())
     return Error{key_error(origin, "output.targets", "needs at least one output URL")};
   for (const auto& target : out.targets) {
+    if (auto spec = io::parse_output_url(target); !spec.ok())
+      return Error{key_error(origin, "output.targets", spec.error().message)};
     if (target.starts_with("rtp://") && out.sdp_path.empty())
       return Error{key_error(origin, "output.sdp", "required for the rtp:// target " + target)};
   }

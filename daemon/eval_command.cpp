@@ -24,6 +24,7 @@
 #include "daemon/config.hpp"
 #include "daemon/io/frame.hpp"
 #include "daemon/io/source.hpp"
+#include "daemon/logging.hpp"
 #include "tracker/detector.hpp"
 #include "tracker/face_tracker.hpp"
 #include "tracker/genki.hpp"
@@ -43,7 +44,7 @@ using tracker::FaceState;
 using tracker::Landmarks;
 
 void fail(const std::string& message) {
-  std::fprintf(stderr, "toonface: %s\n", message.c_str());
+  print_error(message);
 }
 
 std::string data_root(const std::string& given) {

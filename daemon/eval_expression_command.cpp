@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -10,6 +11,7 @@
 #include "daemon/commands.hpp"
 #include "daemon/config.hpp"
 #include "daemon/expression_commands.hpp"
+#include "daemon/logging.hpp"
 #include "tracker/expression_estimator.hpp"
 #include "tracker/expression_features.hpp"
 #include "tracker/expression_training.hpp"
@@ -22,7 +24,7 @@ using tracker::kEmotionCount;
 using tracker::kEmotionNames;
 
 int fail(const std::string& message) {
-  std::fprintf(stderr, "toonface: %s\n", message.c_str());
+  print_error(message);
   return kExitFailure;
 }
 
@@ -68,10 +70,14 @@ Result<StageCosts> stage_costs_ms(const std::string& genki_dir, tracker::FaceTra
 }  // namespace
 
 int run_eval_expression(const EvalExpressionArgs& args) {
+  const char* env_data = std::getenv("TOONFACE_DATA");
   const std::string data =
-      args.data_dir.empty()
-          ? (fs::path(TOONFACE_SOURCE_DIR) / ".." / "shared" / "data").lexically_normal().string()
-          : args.data_dir;
+      !args.data_dir.empty() ? args.data_dir
+      : env_data != nullptr && *env_data != 0
+          ? std::string(env_data)
+          : (fs::path(TOONFACE_SOURCE_DIR) / ".." / "shared" / "data").lexically_normal().string();
+  if (!fs::is_directory(data))
+    return fail(data + ": data folder not found (give --data or set TOONFACE_DATA)");
   const std::string models = args.models_dir.empty() ? default_models_dir() : args.models_dir;
   const std::string genki = (fs::path(data) / "smile" / "genki4k").string();
   const std::string ck = (fs::path(data) / "expressions" / "ckplus48").string();

@@ -31,6 +31,7 @@ nlohmann::json face_json(const tracker::Face& face) {
         round3(e.emotions.p[static_cast<size_t>(i)]);
   return {
       {"box_px", {face.box_px.x, face.box_px.y, face.box_px.width, face.box_px.height}},
+      {"confidence", round3(face.confidence)},
       {"landmarks_px", std::move(landmarks)},
       {"pose_deg",
        {{"yaw", round2(face.pose.yaw_deg)},

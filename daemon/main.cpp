@@ -4,6 +4,7 @@
 #include "daemon/commands.hpp"
 #include "daemon/eval_command.hpp"
 #include "daemon/expression_commands.hpp"
+#include "daemon/logging.hpp"
 #include "daemon/signals.hpp"
 #include "daemon/version.hpp"
 
@@ -36,6 +37,11 @@ int main(int argc, char** argv) {
   CLI::App app{"toonface: turns a webcam into a live cartoon avatar"};
   app.set_version_flag("--version", td::version());
   app.require_subcommand(1);
+  app.footer(
+      "Environment: TOONFACE_MODELS, the model folder (default: the source tree's models/, else "
+      "the installed share/toonface/models); TOONFACE_DATA, the shared data folder of eval and "
+      "eval-expression (default: ../shared/data beside the source tree). Exit codes: 0 done, 1 a "
+      "runtime failure, 2 a usage or config error.");
   const SizeValidator size_validator;
 
   td::RunArgs run;
@@ -43,59 +49,90 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--config", run.config_path, "Config file")
       ->default_val("/etc/toonface/toonface.toml");
   run_cmd->add_option("--track-log", run.track_log_path,
-                      "Write the tracking JSON of every analysed frame, one line each");
+                      "Also write the tracking JSON of every analysed camera frame to this file, "
+                      "one line each (default: none)");
   run_cmd->add_flag("--preview", run.preview,
                     "Show the avatar in a window (skipped, with a warning, without a display)");
 
   td::ReplayArgs replay;
-  std::string replay_size = "640x480";
+  std::string replay_size;  // empty: the config's
   auto* replay_cmd = app.add_subcommand("replay", "Run the pipeline on a recorded video");
   replay_cmd->add_option("input", replay.input, "Video file")->required();
   replay_cmd
       ->add_option("--output,-o", replay.outputs,
                    "Output URL: out.mp4, out.mkv, rtp://HOST:PORT, v4l2:/dev/videoN")
       ->required();
-  replay_cmd->add_option("--sdp", replay.sdp_path, "SDP file for an rtp:// output");
-  replay_cmd->add_flag("--realtime", replay.realtime, "Pace the input at the file's own rate");
-  replay_cmd->add_option("--fps", replay.fps, "Output frame rate")->check(CLI::Range(1, 120));
-  replay_cmd->add_option("--size", replay_size, "Output size WxH")->check(size_validator);
-  replay_cmd->add_option("--config", replay.config_path, "Tracker/avatar settings from a config");
+  replay_cmd->add_option("--sdp", replay.sdp_path,
+                         "SDP file to write for the rtp:// output (required with one)");
+  replay_cmd->add_flag("--realtime", replay.realtime,
+                       "Pace the input at the file's own rate (default: as fast as possible)");
+  replay_cmd
+      ->add_option("--fps", replay.fps,
+                   "Output frame rate (default: --config's output.fps, else 30)")
+      ->check(CLI::Range(1, 120))
+      ->default_str("30");
+  replay_cmd
+      ->add_option("--size", replay_size,
+                   "Output size WxH (default: --config's output.width x height, else 640x480)")
+      ->check(size_validator)
+      ->default_str("640x480");
+  replay_cmd->add_option("--config", replay.config_path,
+                         "Settings from a config file: all but [input] and output.targets/sdp "
+                         "(the clip, --output and --sdp replace them)");
   replay_cmd->add_option("--params-log", replay.params_log_path,
-                         "Write the rig parameters of each rendered frame, one JSON line each");
+                         "Write the rig parameters of each rendered frame, one JSON line each "
+                         "(default: none)");
   replay_cmd->add_flag("--preview", replay.preview,
                        "Show the avatar in a window (skipped, with a warning, without a display)");
 
   td::TrackImageArgs track_image;
   auto* track_image_cmd =
       app.add_subcommand("track-image", "Track faces in still images, one JSON line per image");
-  track_image_cmd->add_option("images", track_image.images, "Image files")->required();
+  track_image_cmd
+      ->add_option("images", track_image.images,
+                   "Image files (one that cannot be read: an error line, the others still "
+                   "tracked, exit 1)")
+      ->required();
   track_image_cmd->add_flag("--assume-face", track_image.assume_face,
                             "Use the whole image as the face box (tight crops)");
+  track_image_cmd->add_option("--config", track_image.config_path,
+                              "Tracker settings ([tracker], [log]) from a config file");
 
   td::TrackVideoArgs track_video;
   auto* track_video_cmd =
       app.add_subcommand("track-video", "Track a face through a video, one JSON line per frame");
   track_video_cmd->add_option("input", track_video.input, "Video file")->required();
+  track_video_cmd->add_option("--config", track_video.config_path,
+                              "Tracker settings ([tracker], [log]) from a config file");
 
   td::RenderArgs render;
   std::string render_size = "640x480";
   auto* render_cmd = app.add_subcommand("render", "Render one avatar frame to a PNG");
-  render_cmd->add_option("--param,-p", render.params, "NAME=VALUE (angles in degrees, else 0..1)");
-  auto* render_out = render_cmd->add_option("--out", render.out_path, "Output PNG");
+  render_cmd->add_option("--param,-p", render.params,
+                         "NAME=VALUE, repeatable (docs/rig-format.md; angles in degrees; a value "
+                         "outside what the rig draws is refused)");
+  auto* render_out = render_cmd->add_option(
+      "--out", render.out_path, "Output image (.png; the format follows the extension)");
   render_cmd
       ->add_option("--sheet", render.sheet_path,
                    "Write a contact sheet PNG (poses and expressions; cells of --size)")
       ->excludes(render_out);
-  render_cmd->add_option("--rig", render.rig, "Rig name (kid, cat) or rig file path");
-  render_cmd->add_option("--size", render_size, "Size WxH")->check(size_validator);
+  render_cmd->add_option("--rig", render.rig, "Rig name (kid, cat) or rig file path")
+      ->capture_default_str();
+  render_cmd->add_option("--size", render_size, "Size WxH")
+      ->check(size_validator)
+      ->capture_default_str();
 
   td::BenchArgs bench;
   auto* bench_cmd =
       app.add_subcommand("bench", "Per-stage and end-to-end timings on a recorded video");
   bench_cmd->add_option("input", bench.input, "Video file")->required();
   bench_cmd
-      ->add_option("--cores", bench.cores, "Measure on this many cores only (default: 1, then 2)")
-      ->check(CLI::Range(0, 64));
+      ->add_option("--cores", bench.cores,
+                   "Measure on this many cores only; 0: on 1 core, then on 2 (each in a child "
+                   "process)")
+      ->check(CLI::Range(0, 64))
+      ->capture_default_str();
 
   auto* train_cmd = app.add_subcommand("train", "Fit a model from data");
   train_cmd->require_subcommand(1);
@@ -110,14 +147,16 @@ int main(int argc, char** argv) {
   train_smile_cmd->add_option("--data", train_smile.data_dir, "GENKI-4K folder")->required();
   train_smile_cmd->add_option("--out", train_smile.out_path, "Model file to write")->required();
   train_smile_cmd->add_option("--threads", train_smile.threads, "Parallel fits")
-      ->check(CLI::Range(1, 64));
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
   auto* train_emotions_cmd =
       train_cmd->add_subcommand("emotions", "Train the basic-emotion SVM on CK+48");
   train_emotions_cmd->add_option("--data", train_emotions.data_dir, "CK+48 folder")->required();
   train_emotions_cmd->add_option("--out", train_emotions.out_path, "Model file to write")
       ->required();
   train_emotions_cmd->add_option("--threads", train_emotions.threads, "Parallel fits")
-      ->check(CLI::Range(1, 64));
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
 
   td::TrainPdmArgs train_pdm;
   auto* train_pdm_cmd = train_cmd->add_subcommand(
@@ -140,32 +179,44 @@ int main(int argc, char** argv) {
   td::EvalExpressionArgs eval_expression;
   auto* eval_expression_cmd = app.add_subcommand(
       "eval-expression", "Print the smile, emotion and blink figures of the committed models");
-  eval_expression_cmd->add_option("--data", eval_expression.data_dir,
-                                  "The shared data folder (default ../shared/data)");
-  eval_expression_cmd->add_option("--models", eval_expression.models_dir, "Model folder");
+  eval_expression_cmd->add_option(
+      "--data", eval_expression.data_dir,
+      "The shared data folder (default: $TOONFACE_DATA, else ../shared/data beside the source)");
+  eval_expression_cmd->add_option("--models", eval_expression.models_dir,
+                                  "Model folder (default: $TOONFACE_MODELS, else the shipped one)");
 
   td::EvalArgs eval;
   auto* eval_cmd = app.add_subcommand("eval", "Print the tracker's measures with their baselines");
-  eval_cmd->add_option("--data", eval.data_dir, "The shared data folder (default ../shared/data)");
-  eval_cmd->add_option("--measure,-m", eval.measures, "Only these measures (1..8)")
+  eval_cmd->add_option(
+      "--data", eval.data_dir,
+      "The shared data folder (default: $TOONFACE_DATA, else ../shared/data beside the source)");
+  eval_cmd
+      ->add_option("--measure,-m", eval.measures,
+                   "Only these measures (1..8, repeatable; default: all)")
       ->check(CLI::Range(1, 8));
   eval_cmd->add_option("--config", eval.config_path, "Measure the [tracker] settings of this file");
-  eval_cmd->add_option("--afw-every", eval.afw_every, "Use every n-th AFW face")
-      ->check(CLI::Range(1, 337));
+  eval_cmd
+      ->add_option("--afw-every", eval.afw_every,
+                   "Use every n-th annotated face of AFW and Menpo in measures 1-2 (quick runs)")
+      ->check(CLI::Range(1, 337))
+      ->capture_default_str();
   eval_cmd->add_option("--per-face", eval.per_face_path,
-                       "Write measures 1-2 face by face to this CSV file");
+                       "Write measures 1-2 face by face to this CSV file (default: none)");
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? td::kExitOk : td::kExitUsage;
   }
+  // Every command logs the same way; a config's log.level applies later.
+  td::setup_logging("info");
 
   if (*run_cmd) return td::run_daemon(run);
   if (*replay_cmd) {
-    const auto size = td::parse_size(replay_size);
-    replay.width_px = size->width_px;
-    replay.height_px = size->height_px;
+    if (const auto size = td::parse_size(replay_size)) {
+      replay.width_px = size->width_px;
+      replay.height_px = size->height_px;
+    }
     return td::run_replay(replay);
   }
   if (*track_image_cmd) return td::run_track_image(track_image);

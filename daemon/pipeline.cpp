@@ -139,6 +139,8 @@ void track_loop(tracker::FaceTracker& face_tracker, LatestSlot<io::Frame>& frame
                 LatestSlot<tracker::FaceState>& states, TrackResult& result,
                 const std::function<void(const tracker::FaceState&)>& state_tap) {
   cv::Mat gray;
+  bool was_tracked = false;
+  std::uint64_t tracked_run = 0;  // frames in the current track
   while (auto frame = frames.take()) {
     tracker::FaceState state;
     {
@@ -162,6 +164,22 @@ void track_loop(tracker::FaceTracker& face_tracker, LatestSlot<io::Frame>& frame
     }
     ++result.analysed;
     if (state.tracked) ++result.tracked;
+    // Acquisitions and losses, not frames: what someone tuning the tracker
+    // (detect_scale, min_confidence) wants to see at debug level.
+    if (state.tracked && !was_tracked) {
+      const tracker::TrackTiming timing = face_tracker.last_timing();
+      const cv::Rect& box = state.face.box_px;
+      spdlog::debug(
+          "face found at frame {}: box {}x{} at ({}, {}), confidence {:.2f}; detector {:.1f} ms, "
+          "waited {:.1f} ms for it",
+          state.frame_sequence, box.width, box.height, box.x, box.y, state.confidence,
+          timing.detect_ms, timing.wait_ms);
+    } else if (!state.tracked && was_tracked) {
+      spdlog::debug("face lost at frame {} after {} tracked frames", state.frame_sequence,
+                    tracked_run);
+    }
+    tracked_run = state.tracked ? tracked_run + 1 : 0;
+    was_tracked = state.tracked;
     // The frame's buffer goes back to the pool here, before we publish.
     frame.reset();
     if (state_tap) state_tap(state);

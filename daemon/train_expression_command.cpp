@@ -3,6 +3,7 @@
 #include "daemon/commands.hpp"
 #include "daemon/config.hpp"
 #include "daemon/expression_commands.hpp"
+#include "daemon/logging.hpp"
 #include "tracker/expression_training.hpp"
 
 namespace toonface::daemon {
@@ -20,7 +21,7 @@ tracker::TrainingOptions options(const TrainExpressionArgs& args) {
 int run_train_smile(const TrainExpressionArgs& args) {
   const auto trained = tracker::train_smile_model(args.data_dir, args.out_path, options(args));
   if (!trained.ok()) {
-    std::fprintf(stderr, "toonface: %s\n", trained.error().message.c_str());
+    print_error(trained.error().message);
     return kExitFailure;
   }
   return kExitOk;
@@ -29,7 +30,7 @@ int run_train_smile(const TrainExpressionArgs& args) {
 int run_train_emotions(const TrainExpressionArgs& args) {
   const auto trained = tracker::train_emotion_model(args.data_dir, args.out_path, options(args));
   if (!trained.ok()) {
-    std::fprintf(stderr, "toonface: %s\n", trained.error().message.c_str());
+    print_error(trained.error().message);
     return kExitFailure;
   }
   return kExitOk;

@@ -49,6 +49,9 @@ struct Expression {
 
 struct Face {
   cv::Rect box_px;
+  // How much the tracker trusts this fit, 0..1 (shape plausibility, fit
+  // quality, image contrast; see tracker/fit_check.hpp).
+  double confidence = 0;
   Landmarks landmarks;
   HeadPose pose;
   Expression expression;

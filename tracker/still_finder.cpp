@@ -47,6 +47,7 @@ std::vector<Face> StillFaceFinder::find_faces(const cv::Mat& gray, bool assume_f
     const CheckedFit c =
         check_fit(*models_, settings_.clamp_sigma, gray, models_->fitter.fit(gray, box));
     faces.push_back(make_face(gray, box, plausible_shape(*models_, c)));
+    faces.back().confidence = c.confidence;
     faces.back().expression = still_expression(faces.back());
     return faces;
   }
@@ -58,6 +59,7 @@ std::vector<Face> StillFaceFinder::find_faces(const cv::Mat& gray, bool assume_f
           check_fit(*models_, settings_.clamp_sigma, gray, fit_candidate(gray, candidate));
       if (c.confidence < settings_.min_confidence) continue;
       Face face = make_face(gray, candidate.box_px, plausible_shape(*models_, c));
+      face.confidence = c.confidence;
       // One face per person: candidates from several detectors overlap.
       const cv::Rect2d b = landmark_bounds(face.landmarks);
       const bool duplicate = std::any_of(faces.begin(), faces.end(), [&](const Face& f) {

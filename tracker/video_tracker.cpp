@@ -104,6 +104,7 @@ FaceState VideoTracker::track(const cv::Mat& gray, std::int64_t capture_time_us,
                                  : fit->checked.raw;
   state.tracked = true;
   state.confidence = fit->checked.confidence;
+  state.face.confidence = state.confidence;
   state.face.box_px = fit->box_px;
   state.face.landmarks = smoothed;
   const Stopwatch estimate_time;

@@ -62,12 +62,21 @@ TEST(BadInput, GarbageFile) {
   expect_one_line_error(r, 1, junk);
 }
 
-TEST(BadInput, UnknownOutputScheme) {
+// A mistake on the command line is a usage error and names the flag.
+TEST(BadInput, UnknownOutputSchemeIsAUsageErrorNamingTheFlag) {
   TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
   TempDir dir;
   const auto r =
       run(toonface_exe() + " replay " + shell_quote(clip) + " --output ftp://host/x", dir.path());
-  expect_one_line_error(r, 1, "ftp://host/x");
+  expect_one_line_error(r, 2, "--output ftp://host/x: unknown output scheme");
+}
+
+TEST(BadInput, UnknownOutputSchemeInAConfigNamesTheKey) {
+  TempDir dir;
+  const auto config = dir / "ftp.toml";
+  std::ofstream(config) << "[output]\ntargets = [\"ftp://host/x\"]\n";
+  const auto r = run(toonface_exe() + " run --config " + config, dir.path());
+  expect_one_line_error(r, 2, config + ": output.targets: ftp://host/x");
 }
 
 TEST(BadInput, V4l2OutputThatIsNotACharacterDeviceIsRefusedAndNotCreated) {
@@ -87,7 +96,18 @@ TEST(BadInput, RtpWithoutSdpIsAUsageError) {
   const auto r =
       run(toonface_exe() + " replay " + shell_quote(clip) + " --output rtp://127.0.0.1:25010",
           dir.path());
-  expect_one_line_error(r, 2, "output.sdp");
+  expect_one_line_error(r, 2, "--sdp");
+  EXPECT_EQ(error_lines(r.err)[0].find("output.sdp"), std::string::npos) << r.err;
+}
+
+TEST(BadInput, SdpWithoutAnRtpOutputIsAUsageError) {
+  TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
+  TempDir dir;
+  const auto r = run(toonface_exe() + " replay " + shell_quote(clip) + " --output " +
+                         (dir / "o.mp4") + " --sdp " + (dir / "s.sdp"),
+                     dir.path());
+  expect_one_line_error(r, 2, "--sdp " + (dir / "s.sdp"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "o.mp4"));
 }
 
 TEST(BadInput, BrokenConfig) {
@@ -115,10 +135,73 @@ TEST(BadInput, MissingCameraAtStart) {
   expect_one_line_error(r, 1, "/dev/video-none");
 }
 
+// Nothing but toonface's own line: no OpenCV warning beside it.
 TEST(BadInput, UnreadableImageInTrackImage) {
   TempDir dir;
   const auto r = run(toonface_exe() + " track-image " + (dir / "none.png"), dir.path());
-  expect_one_line_error(r, 1, "none.png");
+  expect_one_line_error(r, 1, "none.png: cannot open the image");
+  EXPECT_EQ(lines_of(r.err).size(), 1u) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+}
+
+// Each bad image gets its line; the good ones are still tracked.
+TEST(BadInput, TrackImageGoesOnAfterBadImages) {
+  TOONFACE_REQUIRE_DATA(face, "landmarks/afw/1051618982_1.jpg");
+  TempDir dir;
+  const auto junk = dir / "junk.jpg";
+  std::ofstream(junk) << std::string(300, 'x');
+  const auto r = run(
+      toonface_exe() + " track-image " + (dir / "none.png") + " " + junk + " " + shell_quote(face),
+      dir.path());
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  const auto errors = error_lines(r.err);
+  ASSERT_EQ(errors.size(), 2u) << r.err;
+  EXPECT_NE(errors[0].find("none.png"), std::string::npos) << errors[0];
+  EXPECT_NE(errors[1].find("junk.jpg: not an image"), std::string::npos) << errors[1];
+  EXPECT_EQ(lines_of(r.err).size(), 2u) << r.err;
+  const auto out = lines_of(r.out);
+  ASSERT_EQ(out.size(), 1u) << r.out;
+  const auto j = nlohmann::json::parse(out[0]);
+  EXPECT_EQ(j.at("file").get<std::string>(), face);
+  EXPECT_FALSE(j.at("faces").empty());
+}
+
+// OpenCV used to abort the process (exit 134) on a name it has no writer for.
+TEST(BadInput, RenderOutWithoutAnImageExtension) {
+  TempDir dir;
+  for (const char* name : {"x", "x.nope"}) {
+    const auto r = run(toonface_exe() + " render --out " + (dir / name), dir.path());
+    expect_one_line_error(r, 2, "--out " + (dir / name) + ": no image format");
+    EXPECT_FALSE(std::filesystem::exists(dir / name));
+  }
+  const auto r = run(toonface_exe() + " render --sheet " + (dir / "sheet"), dir.path());
+  expect_one_line_error(r, 2, "--sheet " + (dir / "sheet") + ": no image format");
+}
+
+TEST(BadInput, RenderOutInAMissingFolder) {
+  TempDir dir;
+  const auto path = dir / "no-such-folder/x.png";
+  const auto r = run(toonface_exe() + " render --out " + path, dir.path());
+  expect_one_line_error(r, 1, path + ": cannot write the image");
+}
+
+// The kid rig draws yaw within +-45 degrees: 60 is refused, with that range.
+TEST(BadInput, RenderParamOutsideTheRigsRange) {
+  TempDir dir;
+  const auto r = run(toonface_exe() + " render -p yaw=60 --out " + (dir / "x.png"), dir.path());
+  expect_one_line_error(r, 2, "'yaw': 60 is outside -45..45 degrees");
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
+  const auto cat =
+      run(toonface_exe() + " render --rig cat -p pitch=-31 --out " + (dir / "y.png"), dir.path());
+  expect_one_line_error(cat, 2, "'pitch': -31 is outside -30..30 degrees");
+}
+
+// A rig file's short key is not a parameter name; the answer says which is.
+TEST(BadInput, RenderParamByTheRigFilesKey) {
+  TempDir dir;
+  const auto r =
+      run(toonface_exe() + " render -p eye_open_l=0.5 --out " + (dir / "x.png"), dir.path());
+  expect_one_line_error(r, 2, "the parameter is eye_open_left");
 }
 
 TEST(BadInput, BadRenderParameter) {

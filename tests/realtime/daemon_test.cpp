@@ -129,7 +129,8 @@ TEST(Daemon, JournaldGetsSyslogPriorities) {
   TempDir dir;
   const auto config = dir / "toonface.toml";
   std::ofstream(config) << config_text(clip, dir / "o.mkv", "");
-  Process daemon("env JOURNAL_STREAM=8:1234 " + toonface_exe() + " run --config " + config,
+  Process daemon("env JOURNAL_STREAM=" + journal_stream_for(dir.path(), "daemon") + " " +
+                     toonface_exe() + " run --config " + config,
                  dir.path(), "daemon");
   ASSERT_TRUE(started(daemon, 1)) << daemon.err_so_far();
   std::this_thread::sleep_for(std::chrono::seconds(1));  // a few frames' worth of log

@@ -3,6 +3,7 @@
 
 #include <signal.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -141,6 +142,18 @@ inline CommandResult run(const std::string& command, const std::filesystem::path
                          std::chrono::seconds timeout = std::chrono::seconds(600)) {
   Process p(command, dir, tag);
   return p.wait(timeout);
+}
+
+// Creates the stderr file of a Process tagged `tag` in `dir` and returns its
+// "DEVICE:INODE", the value systemd gives $JOURNAL_STREAM when stderr is the
+// journal (the Process's 2> redirection truncates the file, keeping it).
+inline std::string journal_stream_for(const std::filesystem::path& dir, const std::string& tag) {
+  const auto path = dir / (tag + ".err");
+  std::ofstream(path).flush();
+  struct stat st {};
+  if (stat(path.c_str(), &st) != 0) return "0:0";
+  return std::to_string(static_cast<unsigned long long>(st.st_dev)) + ":" +
+         std::to_string(static_cast<unsigned long long>(st.st_ino));
 }
 
 inline std::string toonface_exe() {
