@@ -8,10 +8,14 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "daemon/assemble.hpp"
 #include "daemon/commands.hpp"
 #include "daemon/config.hpp"
 #include "daemon/expression_commands.hpp"
+#include "daemon/io/frame.hpp"
+#include "daemon/io/source.hpp"
 #include "daemon/logging.hpp"
+#include "tracker/blink_evaluation.hpp"
 #include "tracker/expression_estimator.hpp"
 #include "tracker/expression_features.hpp"
 #include "tracker/expression_training.hpp"
@@ -65,6 +69,47 @@ Result<StageCosts> stage_costs_ms(const std::string& genki_dir, tracker::FaceTra
     if (e.smile_pct < 0 || score < 0) return Error{"unreachable"};
   }
   return costs;
+}
+
+// The blink measure (tracker/blink_evaluation.hpp) on each listed clip, with
+// the goals tests/tracker/blink_test.cpp holds it to.
+std::optional<Error> print_blinks(const std::string& data, const std::string& smile_path) {
+  for (const tracker::BlinkTruth& truth : tracker::webcam_blink_truth()) {
+    const std::string clip = (fs::path(data) / truth.clip).string();
+    auto source = io::open_file_source(clip, io::FileSourceOptions{});
+    if (!source.ok()) return source.error();
+    const io::SourceInfo& info = source.value()->info();
+    io::FramePool pool(2, static_cast<std::size_t>(info.width_px) * info.height_px * 3);
+    std::vector<cv::Mat> gray;
+    std::vector<std::int64_t> time_us;
+    for (;;) {
+      auto read = source.value()->read(pool);
+      if (!read.ok()) return read.error();
+      if (!read.value()) break;
+      const io::Frame& f = *read.value();
+      const cv::Mat bgr(f.height_px, f.width_px, CV_8UC3, f.pixels.data(),
+                        static_cast<std::size_t>(f.stride_bytes));
+      gray.emplace_back();
+      cv::cvtColor(bgr, gray.back(), cv::COLOR_BGR2GRAY);
+      time_us.push_back(f.capture_time_us);
+    }
+    // A fresh track and user per clip, as in a new session.
+    auto face_tracker = tracker::FaceTracker::create(tracker_settings(default_config().tracker));
+    if (!face_tracker) return face_tracker.error();
+    auto estimator = tracker::ExpressionEstimator::load({smile_path, ""});
+    if (!estimator) return estimator.error();
+    const tracker::BlinkScore s = tracker::score_blinks(
+        tracker::detect_blinks(**face_tracker, *estimator, gray, time_us), truth);
+    std::string missed;
+    for (const auto& b : s.missed)
+      missed += " " + std::to_string(b.first) + "-" + std::to_string(b.last);
+    std::printf(
+        "blinks %s (%d frames): %d of %d found within +-1 frame%s, %d false alarm(s)  goal: all "
+        "found, <= 2 false alarms\n",
+        truth.clip.c_str(), s.frames, s.found, s.listed,
+        missed.empty() ? "" : (" (missed" + missed + ")").c_str(), s.false_alarms);
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -121,6 +166,9 @@ int run_eval_expression(const EvalExpressionArgs& args) {
       median(costs->stage_ms), costs->stage_ms.size());
   std::printf("smile per face (features + SVM): median %.3f ms (goal < 0.5 ms)\n",
               median(costs->smile_ms));
+  std::fflush(stdout);
+  if (auto failed = print_blinks(data, smile_path)) return fail(failed->message);
+  std::fflush(stdout);
 
   if (!fs::exists(emotion_path)) {
     std::printf("emotions: %s missing, skipped\n", emotion_path.c_str());

@@ -226,6 +226,21 @@ TEST(Interfaces, EvalExpressionHonoursToonfaceData) {
   EXPECT_NE(errors[0].find(missing), std::string::npos) << errors[0];
 }
 
+// It promised blink figures and printed none: one line per listed clip,
+// scored as tests/tracker/blink_test.cpp scores them.
+TEST(Interfaces, EvalExpressionPrintsTheBlinkFigures) {
+  TempDir dir;
+  const auto r = run(toonface_exe() + " eval-expression", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* clip :
+       {"video14.wmv \\(171 frames\\): \\d of 2", "default.wmv \\(288 frames\\): \\d of 6"})
+    EXPECT_TRUE(
+        std::regex_search(r.out, std::regex(std::string("blinks video/webcam/") + clip +
+                                            " found within \\+-1 frame[^\\n]*, \\d+ false alarm")))
+        << clip << "\n"
+        << r.out;
+}
+
 // Measure 1 is coverage, measure 2 accuracy: each prints its own lines.
 TEST(Interfaces, EvalMeasuresOneAndTwoPrintTheirOwnLines) {
   TempDir dir;

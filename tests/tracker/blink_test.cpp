@@ -1,12 +1,5 @@
-// Blinks in the real webcam clips, found by the expression estimator.
-//
-// How the blink frames were found: every frame of both clips was extracted
-// with ffmpeg, a strip around both eyes was cut from each (positions from
-// the CLM reference track) and the strips were tiled and looked at, frame
-// by frame, then the candidates enlarged. Frame numbers are 0-based decode
-// order (= FaceState::frame_sequence here). A blink is listed when both
-// lids visibly close; partial narrowing is listed separately as "ignored"
-// (neither required nor a false alarm).
+// Blinks in the real webcam clips, found by the expression estimator. The
+// blink frames and the scoring: tracker/blink_evaluation.hpp.
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
@@ -15,100 +8,71 @@
 
 #include "tests/support/data_dir.hpp"
 #include "tests/tracker/tracker_fixture.hpp"
+#include "tracker/blink_evaluation.hpp"
 #include "tracker/expression_estimator.hpp"
 
 namespace toonface::tracker {
 namespace {
 
-struct Range {
-  int first, last;  // inclusive
-};
-
-struct BlinkTruth {
-  std::vector<Range> blinks;
-  std::vector<Range> ignored;
-};
-
-// video14: closed at 9-10 (half at 11) and at 31 (half at 32). Ignored:
-// 146-148 and 165-167 (lids half down), 33-41 (looking down, eyes narrow).
-const BlinkTruth kVideo14{{{9, 11}, {31, 32}}, {{33, 41}, {146, 148}, {165, 167}}};
-// default: six full blinks, no partial ones.
-const BlinkTruth kDefault{{{19, 20}, {78, 80}, {113, 114}, {152, 153}, {250, 251}, {281, 283}}, {}};
-
-struct BlinkResult {
-  int frames = 0;
-  int found = 0;         // listed blinks with a detection within +-1 frame
-  int false_alarms = 0;  // detection runs touching no listed or ignored range
-};
-
-bool near(const Range& r, int first, int last, int slack) {
-  return first <= r.last + slack && last >= r.first - slack;
+const BlinkTruth& truth_of(const std::string& clip) {
+  for (const BlinkTruth& t : webcam_blink_truth())
+    if (t.clip == clip) return t;
+  ADD_FAILURE() << "no blink truth for " << clip;
+  return webcam_blink_truth().front();
 }
 
-BlinkResult run_clip(const std::string& path, const BlinkTruth& truth) {
-  BlinkResult result;
+BlinkScore run_clip(const std::string& path, const BlinkTruth& truth) {
   auto tracker = testing::make_tracker();
   auto estimator = ExpressionEstimator::load(
       {(testing::source_dir() / "models" / "smile_svm.json").string(), ""});
   EXPECT_TRUE(estimator.ok()) << (estimator.ok() ? "" : estimator.error().message);
-  if (!tracker || !estimator.ok()) return result;
+  if (!tracker || !estimator.ok()) return {};
   cv::VideoCapture capture(path);
   EXPECT_TRUE(capture.isOpened()) << path;
-  std::vector<bool> blink;
-  cv::Mat frame, gray;
-  for (std::uint64_t n = 0; capture.read(frame); ++n) {
-    cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
-    const FaceState state = tracker->track(gray, static_cast<std::int64_t>(n) * 66'667, n);
-    bool closed = false;
-    if (state.tracked) {
-      const Expression e = estimator->estimate(gray, state.face.landmarks, state.face.pose);
-      closed = e.blink_left || e.blink_right;
-    } else {
-      estimator->reset_user();
-    }
-    blink.push_back(closed);
+  std::vector<cv::Mat> gray;
+  std::vector<std::int64_t> time_us;
+  cv::Mat frame;
+  for (std::int64_t n = 0; capture.read(frame); ++n) {
+    gray.emplace_back();
+    cv::cvtColor(frame, gray.back(), cv::COLOR_BGR2GRAY);
+    time_us.push_back(n * 66'667);
   }
-  result.frames = static_cast<int>(blink.size());
-  std::vector<Range> runs;
-  for (int i = 0; i < result.frames; ++i) {
-    if (!blink[static_cast<size_t>(i)]) continue;
-    int j = i;
-    while (j + 1 < result.frames && blink[static_cast<size_t>(j + 1)]) ++j;
-    runs.push_back({i, j});
-    i = j;
-  }
-  for (const Range& b : truth.blinks) {
-    bool hit = false;
-    for (const Range& r : runs) hit = hit || near(b, r.first, r.last, 1);
-    result.found += hit;
-    if (!hit) std::printf("  missed blink %d-%d\n", b.first, b.last);
-  }
-  for (const Range& r : runs) {
-    bool explained = false;
-    for (const Range& b : truth.blinks) explained = explained || near(b, r.first, r.last, 1);
-    for (const Range& b : truth.ignored) explained = explained || near(b, r.first, r.last, 1);
-    if (!explained) {
-      ++result.false_alarms;
-      std::printf("  false alarm %d-%d\n", r.first, r.last);
-    }
-  }
-  std::printf("%s: %d frames, %d of %zu blinks found, %d false alarms\n", path.c_str(),
-              result.frames, result.found, truth.blinks.size(), result.false_alarms);
-  return result;
+  const BlinkScore s = score_blinks(detect_blinks(*tracker, *estimator, gray, time_us), truth);
+  for (const FrameRange& b : s.missed) std::printf("  missed blink %d-%d\n", b.first, b.last);
+  for (const FrameRange& r : s.false_alarm_runs)
+    std::printf("  false alarm %d-%d\n", r.first, r.last);
+  std::printf("%s: %d frames, %d of %d blinks found, %d false alarms\n", path.c_str(), s.frames,
+              s.found, s.listed, s.false_alarms);
+  return s;
+}
+
+TEST(Blink, ScoresDetectionsAgainstTheListedFrames) {
+  const BlinkTruth truth{"clip", 20, {{3, 4}, {10, 10}}, {{15, 16}}};
+  std::vector<bool> closed(20, false);
+  closed[5] = true;   // one frame after the first blink: found
+  closed[15] = true;  // an ignored range: no false alarm
+  closed[18] = true;  // nothing listed near: a false alarm
+  const BlinkScore s = score_blinks(closed, truth);
+  EXPECT_EQ(s.found, 1);
+  ASSERT_EQ(s.missed.size(), 1u);
+  EXPECT_EQ(s.missed[0].first, 10);
+  EXPECT_EQ(s.false_alarms, 1);
 }
 
 TEST(Blink, FindsTheBlinksOfVideo14) {
-  TOONFACE_REQUIRE_DATA(video, "video/webcam/video14.wmv");
-  const BlinkResult r = run_clip(video, kVideo14);
-  ASSERT_EQ(r.frames, 171);
+  const BlinkTruth& truth = truth_of("video/webcam/video14.wmv");
+  TOONFACE_REQUIRE_DATA(video, truth.clip);
+  const BlinkScore r = run_clip(video, truth);
+  ASSERT_EQ(r.frames, truth.frames);
   EXPECT_EQ(r.found, 2);
   EXPECT_LE(r.false_alarms, 2);
 }
 
 TEST(Blink, FindsTheBlinksOfDefault) {
-  TOONFACE_REQUIRE_DATA(video, "video/webcam/default.wmv");
-  const BlinkResult r = run_clip(video, kDefault);
-  ASSERT_EQ(r.frames, 288);
+  const BlinkTruth& truth = truth_of("video/webcam/default.wmv");
+  TOONFACE_REQUIRE_DATA(video, truth.clip);
+  const BlinkScore r = run_clip(video, truth);
+  ASSERT_EQ(r.frames, truth.frames);
   EXPECT_GE(r.found, 5);
   EXPECT_LE(r.false_alarms, 2);
 }
