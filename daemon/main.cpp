@@ -203,13 +203,17 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--per-face", eval.per_face_path,
                        "Write measures 1-2 face by face to this CSV file (default: none)");
 
+  // Every command logs the same way; a config's log.level applies later.
+  td::setup_logging("info");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? td::kExitOk : td::kExitUsage;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // CLI11's message names the flag ("--fps: Value 200 not in range 1 to
+    // 120"); one line, as every other usage error.
+    td::print_error(std::string(e.what()) + " (see --help)");
+    return td::kExitUsage;
   }
-  // Every command logs the same way; a config's log.level applies later.
-  td::setup_logging("info");
 
   if (*run_cmd) return td::run_daemon(run);
   if (*replay_cmd) {

@@ -204,6 +204,17 @@ TEST(BadInput, RenderParamByTheRigFilesKey) {
   expect_one_line_error(r, 2, "the parameter is eye_open_left");
 }
 
+// CLI11's own errors are one line too, naming the flag.
+TEST(BadInput, FlagErrorsAreOneLineNamingTheFlag) {
+  TempDir dir;
+  const auto r = run(toonface_exe() + " replay x.wmv --output o.mp4 --fps 500", dir.path());
+  expect_one_line_error(r, 2, "--fps");
+  EXPECT_EQ(lines_of(r.err).size(), 1u) << r.err;
+  const auto unknown = run(toonface_exe() + " render --wobble 3", dir.path(), "unknown");
+  expect_one_line_error(unknown, 2, "--wobble");
+  EXPECT_EQ(lines_of(unknown.err).size(), 1u) << unknown.err;
+}
+
 TEST(BadInput, BadRenderParameter) {
   TempDir dir;
   const auto r =
