@@ -3,13 +3,19 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "daemon/assemble.hpp"
 #include "daemon/commands.hpp"
 #include "daemon/config.hpp"
 #include "daemon/expression_commands.hpp"
+#include "daemon/io/frame.hpp"
+#include "daemon/io/source.hpp"
+#include "daemon/logging.hpp"
+#include "tracker/blink_evaluation.hpp"
 #include "tracker/expression_estimator.hpp"
 #include "tracker/expression_features.hpp"
 #include "tracker/expression_training.hpp"
@@ -22,7 +28,7 @@ using tracker::kEmotionCount;
 using tracker::kEmotionNames;
 
 int fail(const std::string& message) {
-  std::fprintf(stderr, "toonface: %s\n", message.c_str());
+  print_error(message);
   return kExitFailure;
 }
 
@@ -65,13 +71,58 @@ Result<StageCosts> stage_costs_ms(const std::string& genki_dir, tracker::FaceTra
   return costs;
 }
 
+// The blink measure (tracker/blink_evaluation.hpp) on each listed clip, with
+// the goals tests/tracker/blink_test.cpp holds it to.
+std::optional<Error> print_blinks(const std::string& data, const std::string& smile_path) {
+  for (const tracker::BlinkTruth& truth : tracker::webcam_blink_truth()) {
+    const std::string clip = (fs::path(data) / truth.clip).string();
+    auto source = io::open_file_source(clip, io::FileSourceOptions{});
+    if (!source.ok()) return source.error();
+    const io::SourceInfo& info = source.value()->info();
+    io::FramePool pool(2, static_cast<std::size_t>(info.width_px) * info.height_px * 3);
+    std::vector<cv::Mat> gray;
+    std::vector<std::int64_t> time_us;
+    for (;;) {
+      auto read = source.value()->read(pool);
+      if (!read.ok()) return read.error();
+      if (!read.value()) break;
+      const io::Frame& f = *read.value();
+      const cv::Mat bgr(f.height_px, f.width_px, CV_8UC3, f.pixels.data(),
+                        static_cast<std::size_t>(f.stride_bytes));
+      gray.emplace_back();
+      cv::cvtColor(bgr, gray.back(), cv::COLOR_BGR2GRAY);
+      time_us.push_back(f.capture_time_us);
+    }
+    // A fresh track and user per clip, as in a new session.
+    auto face_tracker = tracker::FaceTracker::create(tracker_settings(default_config().tracker));
+    if (!face_tracker) return face_tracker.error();
+    auto estimator = tracker::ExpressionEstimator::load({smile_path, ""});
+    if (!estimator) return estimator.error();
+    const tracker::BlinkScore s = tracker::score_blinks(
+        tracker::detect_blinks(**face_tracker, *estimator, gray, time_us), truth);
+    std::string missed;
+    for (const auto& b : s.missed)
+      missed += " " + std::to_string(b.first) + "-" + std::to_string(b.last);
+    std::printf(
+        "blinks %s (%d frames): %d of %d found within +-1 frame%s, %d false alarm(s)  goal: all "
+        "found, <= 2 false alarms\n",
+        truth.clip.c_str(), s.frames, s.found, s.listed,
+        missed.empty() ? "" : (" (missed" + missed + ")").c_str(), s.false_alarms);
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 int run_eval_expression(const EvalExpressionArgs& args) {
+  const char* env_data = std::getenv("TOONFACE_DATA");
   const std::string data =
-      args.data_dir.empty()
-          ? (fs::path(TOONFACE_SOURCE_DIR) / ".." / "shared" / "data").lexically_normal().string()
-          : args.data_dir;
+      !args.data_dir.empty() ? args.data_dir
+      : env_data != nullptr && *env_data != 0
+          ? std::string(env_data)
+          : (fs::path(TOONFACE_SOURCE_DIR) / ".." / "shared" / "data").lexically_normal().string();
+  if (!fs::is_directory(data))
+    return fail(data + ": data folder not found (give --data or set TOONFACE_DATA)");
   const std::string models = args.models_dir.empty() ? default_models_dir() : args.models_dir;
   const std::string genki = (fs::path(data) / "smile" / "genki4k").string();
   const std::string ck = (fs::path(data) / "expressions" / "ckplus48").string();
@@ -115,6 +166,9 @@ int run_eval_expression(const EvalExpressionArgs& args) {
       median(costs->stage_ms), costs->stage_ms.size());
   std::printf("smile per face (features + SVM): median %.3f ms (goal < 0.5 ms)\n",
               median(costs->smile_ms));
+  std::fflush(stdout);
+  if (auto failed = print_blinks(data, smile_path)) return fail(failed->message);
+  std::fflush(stdout);
 
   {
     auto rest = tracker::measure_population_rest(genki, **face_tracker);
