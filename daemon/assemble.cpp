@@ -81,9 +81,9 @@ Result<PipelineParts> assemble_pipeline(const Config& config, bool realtime_inpu
   if (!face_tracker.ok()) return face_tracker.error();
   parts.tracker = std::move(face_tracker.value());
   spdlog::debug(
-      "tracker: {} pose, detect scale {}, min confidence {}, rigid filter {} Hz / beta {}, shape "
+      "tracker: {} pose, faces from {} px, min confidence {}, rigid filter {} Hz / beta {}, shape "
       "filter {} Hz / beta {}, {} acquisition",
-      config.tracker.pose_estimator, config.tracker.detect_scale, config.tracker.min_confidence,
+      config.tracker.pose_estimator, config.tracker.min_face_px, config.tracker.min_confidence,
       config.tracker.rigid_min_cutoff_hz, config.tracker.rigid_beta,
       config.tracker.shape_min_cutoff_hz, config.tracker.shape_beta,
       settings.deterministic_acquisition ? "deterministic" : "live");

@@ -9,7 +9,7 @@ namespace toonface::daemon {
 
 struct EvalArgs {
   std::string data_dir;       // ../shared/data; empty: $TOONFACE_DATA or the default
-  std::vector<int> measures;  // empty: all of 1..8
+  std::vector<int> measures;  // empty: all of 1..9
   int afw_every = 1;          // use every n-th AFW face (quick runs)
   std::string config_path;    // the [tracker] settings to measure; empty: the defaults
   std::string per_face_path;  // measures 1-2 face by face as CSV; empty: none

@@ -171,7 +171,7 @@ void track_loop(tracker::FaceTracker& face_tracker, LatestSlot<io::Frame>& frame
     ++result.analysed;
     if (state.tracked) ++result.tracked;
     // Acquisitions and losses, not frames: what someone tuning the tracker
-    // (detect_scale, min_confidence) wants to see at debug level.
+    // (min_face_px, min_confidence) wants to see at debug level.
     if (state.tracked && !was_tracked) {
       const tracker::TrackTiming timing = face_tracker.last_timing();
       const cv::Rect& box = state.face.box_px;
