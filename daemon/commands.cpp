@@ -19,6 +19,7 @@
 #include "daemon/face_json.hpp"
 #include "daemon/json_lines_log.hpp"
 #include "daemon/logging.hpp"
+#include "daemon/pose_sources.hpp"
 #include "daemon/preview.hpp"
 #include "daemon/signals.hpp"
 #include "tracker/pose_training.hpp"
@@ -431,7 +432,30 @@ int run_render(const RenderArgs& args) {
 }
 
 int run_train_pose(const TrainPoseArgs& args) {
-  const auto trained = tracker::train_pose_model(args.data_dir, args.out_path);
+  // Landmarks only: the pose model being written is not loaded.
+  tracker::TrackerSettings settings = tracker_settings(default_config().tracker);
+  settings.pose_model_path.clear();
+  auto samples = genki_pose_samples(args.data_dir, settings);
+  if (!samples.ok()) {
+    print_error(samples.error().message);
+    return kExitFailure;
+  }
+  std::string description =
+      "GENKI-4K " + args.data_dir + " (" + std::to_string(samples->size()) +
+      " crops, carry-overs dropped, held out: duplicate groups whose first file number is a "
+      "multiple of 5)";
+  if (!args.video_dir.empty()) {
+    auto clips = clm_pose_samples(args.video_dir, settings);
+    if (!clips.ok()) {
+      print_error(clips.error().message);
+      return kExitFailure;
+    }
+    description += " + CLM-framework references of the clips in " + args.video_dir + " (" +
+                   std::to_string(clips->size()) + " trusted frames, view-relative)";
+    samples->insert(samples->end(), clips->begin(), clips->end());
+  }
+  description += "; dlib 68-point landmarks; each ratio regressed on its angle";
+  const auto trained = tracker::train_pose_model(*samples, description, args.out_path);
   if (!trained.ok()) {
     print_error(trained.error().message);
     return kExitFailure;

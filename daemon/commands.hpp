@@ -67,7 +67,8 @@ struct BenchArgs {
 int run_bench(const BenchArgs& args);
 
 struct TrainPoseArgs {
-  std::string data_dir;
+  std::string data_dir;   // smile/genki4k
+  std::string video_dir;  // video/ (webcam, ytf and their CLM references); empty: GENKI only
   std::string out_path;
 };
 int run_train_pose(const TrainPoseArgs& args);

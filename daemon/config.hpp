@@ -48,12 +48,12 @@ struct TrackerConfig {
   std::string shape_model_path;  // dlib 68-point model
   std::string pose_model_path;   // models/pose_geometric.json
   double detect_scale = 0.5;
-  std::string smile_model_path;              // models/smile_svm.json
-  std::string emotion_model_path;            // models/emotion_svm.json
-  std::string pdm_model_path;                // models/pdm_68.json (shape model)
-  std::string face3d_model_path;             // models/face3d_68.json (PnP mean face)
-  std::string box_mapping_path;              // models/box_mapping.json (still-image detectors)
-  std::string pose_estimator = "geometric";  // "geometric" or "pnp"
+  std::string smile_model_path;        // models/smile_svm.json
+  std::string emotion_model_path;      // models/emotion_svm.json
+  std::string pdm_model_path;          // models/pdm_68.json (shape model)
+  std::string face3d_model_path;       // models/face3d_68.json (PnP mean face)
+  std::string box_mapping_path;        // models/box_mapping.json (still-image detectors)
+  std::string pose_estimator = "pnp";  // "pnp" or "geometric"
   // One Euro filters on the shape model's parameters (tracker/face_tracker.hpp).
   double rigid_min_cutoff_hz = 1.0;
   double rigid_beta = 1.0;

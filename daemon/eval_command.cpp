@@ -12,6 +12,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <numeric>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -24,12 +26,15 @@
 #include "daemon/config.hpp"
 #include "daemon/io/frame.hpp"
 #include "daemon/io/source.hpp"
+#include "daemon/pose_sources.hpp"
 #include "tracker/detector.hpp"
 #include "tracker/face_tracker.hpp"
 #include "tracker/genki.hpp"
 #include "tracker/landmark_fitter.hpp"
 #include "tracker/pnp_pose.hpp"
 #include "tracker/pose_model.hpp"
+#include "tracker/pose_reference.hpp"
+#include "tracker/pose_training.hpp"
 #include "tracker/shape_model.hpp"
 #include "tracker/still_detector.hpp"
 #include "tracker/track_measures.hpp"
@@ -598,6 +603,165 @@ void speed_measure(const std::string& root) {
   std::fflush(stdout);
 }
 
+// Issue 14: every pose estimator against every pose source, MAE and slope
+// per axis. A fitted estimator never scores a frame it was fitted on: GENKI
+// is split as in `train pose`, and each clip is scored by a fit without it.
+struct PoseEstimatorUnderTest {
+  std::string name;
+  // The estimator fitted on `train` (never the frames it will score).
+  std::function<std::function<tracker::HeadPose(const tracker::PoseSample&)>(
+      const std::vector<tracker::PoseSample>& train)>
+      fit;
+};
+
+void pose_range_measure(const std::string& root, const std::string& samples_path) {
+  // Landmarks only: every estimator is fitted here, on the frames it does not score.
+  tracker::TrackerSettings settings = default_settings();
+  settings.pose_model_path.clear();
+  auto genki = genki_pose_samples(root + "/smile/genki4k", settings);
+  if (!genki) return fail(genki.error().message);
+  auto clips = clm_pose_samples(root + "/video", settings);
+  if (!clips) return fail(clips.error().message);
+  std::vector<tracker::PoseSample> all = *genki;
+  all.insert(all.end(), clips->begin(), clips->end());
+  auto face3d = tracker::load_face_model_3d(settings.face3d_path);
+  if (!face3d) return fail(face3d.error().message);
+  using Estimate = std::function<tracker::HeadPose(const tracker::PoseSample&)>;
+  using Train = std::vector<tracker::PoseSample>;
+  std::vector<PoseEstimatorUnderTest> estimators;
+  estimators.push_back({"geometric quadratic, v1", [](const Train& train) -> Estimate {
+                          Train genki_only;
+                          for (const auto& s : train)
+                            if (s.source == "genki") genki_only.push_back(s);
+                          const auto m = tracker::fit_quadratic_pose_mapping(genki_only);
+                          return [m](const tracker::PoseSample& s) {
+                            return tracker::estimate_pose(s.landmarks, m);
+                          };
+                        }});
+  estimators.push_back(
+      {"PnP camera-relative (before)", [&](const Train&) -> Estimate {
+         const tracker::FaceModel3d model = *face3d;
+         return [model](const tracker::PoseSample& s) {
+           // The line of sight put back in: what PnP reported before.
+           cv::Point2d c(0, 0);
+           for (const auto& p : s.landmarks.points_px) c += cv::Point2d(p);
+           const auto sight =
+               tracker::line_of_sight(c / tracker::kLandmarkCount, s.image_size, s.focal_px);
+           const auto view =
+               tracker::estimate_pose_pnp(model, s.landmarks, s.image_size, s.focal_px);
+           const auto back = tracker::view_relative_pose(tracker::HeadPose{}, sight);
+           return tracker::pose_from_rotation(tracker::rotation_from_pose(back).t() *
+                                              tracker::rotation_from_pose(view));
+         };
+       }});
+  estimators.push_back({"geometric arctan, GENKI only", [](const Train& train) -> Estimate {
+                          Train genki_only;
+                          for (const auto& s : train)
+                            if (s.source == "genki") genki_only.push_back(s);
+                          const auto m = tracker::fit_pose_mapping(genki_only);
+                          return [m](const tracker::PoseSample& s) {
+                            return tracker::estimate_pose(s.landmarks, m);
+                          };
+                        }});
+  estimators.push_back({"geometric arctan, all, v2", [](const Train& train) -> Estimate {
+                          const auto m = tracker::fit_pose_mapping(train);
+                          return [m](const tracker::PoseSample& s) {
+                            return tracker::estimate_pose(s.landmarks, m);
+                          };
+                        }});
+  estimators.push_back({"PnP view-relative (default)", [&](const Train&) -> Estimate {
+                          const tracker::FaceModel3d model = *face3d;
+                          return [model](const tracker::PoseSample& s) {
+                            return tracker::estimate_pose_pnp(model, s.landmarks, s.image_size,
+                                                              s.focal_px);
+                          };
+                        }});
+  std::set<std::string> clip_names;
+  for (const auto& s : *clips) clip_names.insert(s.clip);
+  std::printf(
+      "[10] pose range, view-relative (%zu GENKI crops, %zu CLM frames from %zu clips); MAE deg / "
+      "slope of estimated on reference; goal slope 0.9-1.1, MAE <= 5 / 5 / 3 deg\n",
+      genki->size(), clips->size(), clip_names.size());
+  std::printf("  %-30s %-13s %5s  %12s  %12s  %12s  %-7s  %s\n", "estimator", "source", "n", "yaw",
+              "pitch", "roll", "goal", "MAE w/o each clip's median offset");
+  // estimates[e][i]: estimator e on sample i of `all` (nullopt: not scored).
+  std::vector<std::vector<std::optional<tracker::HeadPose>>> estimates(estimators.size());
+  Train train;
+  for (const auto& s : all)
+    if (!s.held_out) train.push_back(s);
+  for (size_t e = 0; e < estimators.size(); ++e) {
+    estimates[e].resize(all.size());
+    // GENKI held out: one fit on GENKI's training split and every clip.
+    const Estimate on_genki = estimators[e].fit(train);
+    for (size_t i = 0; i < genki->size(); ++i)
+      if (all[i].held_out) estimates[e][i] = on_genki(all[i]);
+    // Each clip: a fit on GENKI's training split and the other clips.
+    for (const std::string& clip : clip_names) {
+      Train others;
+      for (const auto& s : train)
+        if (s.clip != clip) others.push_back(s);
+      const Estimate f = estimators[e].fit(others);
+      for (size_t i = genki->size(); i < all.size(); ++i)
+        if (all[i].clip == clip) estimates[e][i] = f(all[i]);
+    }
+    for (const char* source : {"genki", "clm-webcam", "clm-ytf"}) {
+      std::vector<tracker::HeadPose> est, ref;
+      std::vector<double> axis_est[3], axis_ref[3];
+      std::vector<std::string> clip_of;
+      for (size_t i = 0; i < all.size(); ++i) {
+        if (all[i].source != source || !estimates[e][i]) continue;
+        est.push_back(*estimates[e][i]);
+        ref.push_back(all[i].reference);
+        clip_of.push_back(all[i].clip);
+        const tracker::HeadPose& p = *estimates[e][i];
+        const tracker::HeadPose& r = all[i].reference;
+        axis_est[0].push_back(p.yaw_deg), axis_ref[0].push_back(r.yaw_deg);
+        axis_est[1].push_back(p.pitch_deg), axis_ref[1].push_back(r.pitch_deg);
+        axis_est[2].push_back(p.roll_deg), axis_ref[2].push_back(r.roll_deg);
+      }
+      const auto a = tracker::pose_agreement(est, ref);
+      double offset_free[3];
+      for (int k = 0; k < 3; ++k)
+        offset_free[k] = tracker::mae_without_group_offsets_deg(axis_est[k], axis_ref[k], clip_of);
+      std::printf(
+          "  %-30s %-13s %5d  %5.2f / %4.2f  %5.2f / %4.2f  %5.2f / %4.2f  %-7s  %4.2f %4.2f "
+          "%4.2f\n",
+          estimators[e].name.c_str(), std::string(source) == "genki" ? "genki-heldout" : source,
+          a.yaw.frames, a.yaw.mae_deg, a.yaw.slope, a.pitch.mae_deg, a.pitch.slope, a.roll.mae_deg,
+          a.roll.slope, tracker::meets_pose_goal(a) ? "met" : "not met", offset_free[0],
+          offset_free[1], offset_free[2]);
+    }
+  }
+  if (!samples_path.empty()) {
+    std::ofstream dump(samples_path);
+    if (!dump) return fail(samples_path + ": cannot write");
+    dump << "source\tclip\tframe\theld_out\twidth\theight\tref_yaw\tref_pitch\tref_roll\tcam_"
+            "yaw\tcam_pitch\tcam_roll";
+    for (size_t e = 0; e < estimators.size(); ++e)
+      dump << "\te" << e << "_yaw\te" << e << "_pitch\te" << e << "_roll";
+    for (int k = 0; k < tracker::kLandmarkCount; ++k) dump << "\tx" << k << "\ty" << k;
+    dump << "\n";
+    for (size_t i = 0; i < all.size(); ++i) {
+      const auto& s = all[i];
+      dump << s.source << '\t' << s.clip << '\t' << s.frame << '\t' << s.held_out << '\t'
+           << s.image_size.width << '\t' << s.image_size.height << '\t' << s.reference.yaw_deg
+           << '\t' << s.reference.pitch_deg << '\t' << s.reference.roll_deg << '\t'
+           << s.reference_camera.yaw_deg << '\t' << s.reference_camera.pitch_deg << '\t'
+           << s.reference_camera.roll_deg;
+      for (size_t e = 0; e < estimators.size(); ++e) {
+        const auto& p = estimates[e][i];
+        if (p)
+          dump << '\t' << p->yaw_deg << '\t' << p->pitch_deg << '\t' << p->roll_deg;
+        else
+          dump << "\tnan\tnan\tnan";
+      }
+      for (const auto& pt : s.landmarks.points_px) dump << '\t' << pt.x << '\t' << pt.y;
+      dump << '\n';
+    }
+  }
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int run_eval(const EvalArgs& args) {
@@ -624,6 +788,7 @@ int run_eval(const EvalArgs& args) {
   if (on(6)) coverage_measure(root);
   if (on(7)) loss_measure(root);
   if (on(8)) speed_measure(root);
+  if (on(10)) pose_range_measure(root, args.pose_tsv_path);
   return kExitOk;
 }
 

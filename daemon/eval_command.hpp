@@ -13,6 +13,7 @@ struct EvalArgs {
   int afw_every = 1;          // use every n-th AFW face (quick runs)
   std::string config_path;    // the [tracker] settings to measure; empty: the defaults
   std::string per_face_path;  // measures 1-2 face by face as CSV; empty: none
+  std::string pose_tsv_path;  // measure 10 frame by frame as TSV; empty: none
 };
 int run_eval(const EvalArgs& args);
 

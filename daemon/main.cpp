@@ -101,8 +101,10 @@ int main(int argc, char** argv) {
   train_cmd->require_subcommand(1);
   td::TrainPoseArgs train_pose;
   auto* train_pose_cmd =
-      train_cmd->add_subcommand("pose", "Fit the geometric pose mapping on GENKI-4K");
+      train_cmd->add_subcommand("pose", "Fit the geometric pose mapping on GENKI-4K and clips");
   train_pose_cmd->add_option("--data", train_pose.data_dir, "GENKI-4K folder")->required();
+  train_pose_cmd->add_option("--video", train_pose.video_dir,
+                             "Folder of the webcam and ytf clips with CLM references");
   train_pose_cmd->add_option("--out", train_pose.out_path, "Model file to write")->required();
   td::TrainExpressionArgs train_smile, train_emotions;
   auto* train_smile_cmd = train_cmd->add_subcommand(
@@ -147,13 +149,15 @@ int main(int argc, char** argv) {
   td::EvalArgs eval;
   auto* eval_cmd = app.add_subcommand("eval", "Print the tracker's measures with their baselines");
   eval_cmd->add_option("--data", eval.data_dir, "The shared data folder (default ../shared/data)");
-  eval_cmd->add_option("--measure,-m", eval.measures, "Only these measures (1..8)")
-      ->check(CLI::Range(1, 8));
+  eval_cmd->add_option("--measure,-m", eval.measures, "Only these measures (1..8, 10)")
+      ->check(CLI::Range(1, 10));
   eval_cmd->add_option("--config", eval.config_path, "Measure the [tracker] settings of this file");
   eval_cmd->add_option("--afw-every", eval.afw_every, "Use every n-th AFW face")
       ->check(CLI::Range(1, 337));
   eval_cmd->add_option("--per-face", eval.per_face_path,
                        "Write measures 1-2 face by face to this CSV file");
+  eval_cmd->add_option("--pose-samples", eval.pose_tsv_path,
+                       "Write measure 10 frame by frame to this TSV file");
 
   try {
     app.parse(argc, argv);

@@ -37,8 +37,9 @@ struct TrackerSettings {
   // dlib-like boxes (models/box_mapping.json). Empty: dlib's detector only
   // (upright and rotated copies).
   std::string box_mapping_path;
-  // geometric: the more accurate on GENKI-4K held out (docs/pose.md).
-  PoseEstimator pose_estimator = PoseEstimator::kGeometric;
+  // PnP: the one whose slope against the CLM references of the webcam clips
+  // is near 1 on every axis (docs/pose.md, `toonface eval -m 10`).
+  PoseEstimator pose_estimator = PoseEstimator::kPnp;
   // PnP camera: focal length = this x the image width (a typical webcam's
   // horizontal field of view is ~55 deg, i.e. f ~ 1.0 x width).
   double focal_width_ratio = 1.0;

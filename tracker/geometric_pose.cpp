@@ -49,7 +49,7 @@ PoseFeatures pose_features(const PoseRatios& r) {
   return {1.0, r.ry, r.rp, r.ry * r.ry, r.rp * r.rp, r.ry * r.rp};
 }
 
-HeadPose map_pose(const PoseRatios& ratios, const PoseMapping& mapping) {
+HeadPose map_pose(const PoseRatios& ratios, const QuadraticPoseMapping& mapping) {
   HeadPose pose;
   if (!ratios.valid) return pose;
   const PoseFeatures f = pose_features(ratios);
@@ -58,6 +58,19 @@ HeadPose map_pose(const PoseRatios& ratios, const PoseMapping& mapping) {
     pose.pitch_deg += mapping.pitch_deg[i] * f[i];
   }
   pose.roll_deg = mapping.roll_gain * ratios.eye_line_deg + mapping.roll_offset_deg;
+  return pose;
+}
+
+HeadPose map_pose(const PoseRatios& ratios, const PoseMapping& m) {
+  HeadPose pose;
+  if (!ratios.valid) return pose;
+  const double pitch_rad = std::atan((ratios.rp - m.rp_at_zero) / m.rp_per_tan_pitch);
+  // A pitched head shows the nose's depth foreshortened by cos(pitch) to a
+  // turn about the vertical, so the same yaw moves the tip less.
+  pose.yaw_deg =
+      std::atan((ratios.ry - m.ry_at_zero) / (m.ry_per_tan_yaw * std::cos(pitch_rad))) * kDegPerRad;
+  pose.pitch_deg = pitch_rad * kDegPerRad;
+  pose.roll_deg = (ratios.eye_line_deg - m.eye_line_at_zero_deg) / m.eye_line_per_roll;
   return pose;
 }
 

@@ -38,11 +38,11 @@ inline constexpr std::array<const char*, kPoseFeatureCount> kPoseFeatureNames = 
     "1", "ry", "rp", "ry*ry", "rp*rp", "ry*rp"};
 PoseFeatures pose_features(const PoseRatios& ratios);
 
-// The fitted mapping from ratios to angles in the project's sign convention
-// (face.hpp). The default is an uncalibrated guess (roll as measured, yaw and
-// pitch linear in the ratios with typical frontal offsets) for use without a
-// model file; the real one comes from models/pose_geometric.json.
-struct PoseMapping {
+// Version 1's mapping: yaw and pitch quadratic in (Ry, Rp), fitted by
+// regressing the angle on the ratios. Kept to measure against: a regression
+// of the angle shrinks it toward GENKI's narrow range (docs/pose.md), and
+// its parabola turns over beyond the range it was fitted on.
+struct QuadraticPoseMapping {
   PoseFeatures yaw_deg = {0, -120, 0, 0, 0, 0};
   PoseFeatures pitch_deg = {60, 0, -150, 0, 0, 0};
   double roll_gain = 1;
@@ -50,9 +50,32 @@ struct PoseMapping {
 };
 
 // Guarantees: all-zero pose when the ratios are not valid.
+HeadPose map_pose(const PoseRatios& ratios, const QuadraticPoseMapping& mapping);
+
+// The mapping from ratios to angles (model version 2, docs/pose.md): each
+// ratio's forward model, inverted. The nose tip stands in front of the eyes
+// and the mouth: a turn by yaw moves it across by depth * sin(yaw) while
+// the eye distance shrinks by cos(yaw), so Ry is linear in tan(yaw), its
+// slope foreshortened by cos(pitch) (yaw turns about the image vertical,
+// after the pitch: face.hpp); Rp is linear in tan(pitch) and, yaw moving no
+// point vertically, free of yaw; the eye line turns with the roll. The default
+// is an uncalibrated guess for use without a model file; the real one comes
+// from models/pose_geometric.json.
+struct PoseMapping {
+  double ry_at_zero = 0;          // Ry of a face at yaw 0
+  double ry_per_tan_yaw = -0.48;  // dRy / dtan(yaw) at pitch 0 (< 0: the tip moves left)
+  double rp_at_zero = 0.4;
+  double rp_per_tan_pitch = -0.38;  // dRp / dtan(pitch) (< 0: the tip rises)
+  double eye_line_at_zero_deg = 0;  // eye-line angle = at_zero + per_roll * roll
+  double eye_line_per_roll = 1;
+};
+
+// Guarantees: all-zero pose when the ratios are not valid; |yaw|, |pitch| <
+// 90 deg (the arctangent never saturates inside that range).
 HeadPose map_pose(const PoseRatios& ratios, const PoseMapping& mapping);
 
-inline HeadPose estimate_pose(const Landmarks& landmarks, const PoseMapping& mapping) {
+template <class Mapping>
+HeadPose estimate_pose(const Landmarks& landmarks, const Mapping& mapping) {
   return map_pose(measure_pose_ratios(landmarks), mapping);
 }
 

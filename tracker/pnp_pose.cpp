@@ -6,12 +6,12 @@
 #include <opencv2/calib3d.hpp>
 #include <vector>
 
+#include "tracker/pose_reference.hpp"
+
 namespace toonface::tracker {
 namespace {
 
 using nlohmann::json;
-
-constexpr double kRadToDeg = 180.0 / M_PI;
 
 bool rigid_point(int i) {
   return (i >= 17 && i <= 47) || i == 48 || i == 54;
@@ -83,13 +83,12 @@ HeadPose estimate_pose_pnp(const FaceModel3d& model, const Landmarks& landmarks,
   if (!solved) return {};
   cv::Matx33d r;
   cv::Rodrigues(rvec, r);
-  // R = Ry(yaw) * Rx(-pitch) * Rz(roll) in camera axes (y down): yaw about
-  // the image vertical, applied last. See docs/pose.md for the signs.
-  HeadPose pose;
-  pose.yaw_deg = std::atan2(r(0, 2), r(2, 2)) * kRadToDeg;
-  pose.pitch_deg = std::asin(std::clamp(r(1, 2), -1.0, 1.0)) * kRadToDeg;
-  pose.roll_deg = std::atan2(r(1, 0), r(1, 1)) * kRadToDeg;
-  return pose;
+  // The appearance of a face depends on its rotation from the line of sight,
+  // not from the optical axis; the other estimators (and the avatar) see it
+  // that way, so the pose is reported view-relative (docs/pose.md).
+  const cv::Vec3d t(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
+  if (t[2] <= 0) return pose_from_rotation(r);
+  return view_relative_pose(pose_from_rotation(r), t);
 }
 
 Result<FaceModel3d> load_face_model_3d(const std::string& path) {

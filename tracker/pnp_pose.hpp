@@ -31,7 +31,8 @@ struct FaceModel3d {
 // Picks the strongest mirror-odd mode whose motion is mostly horizontal.
 FaceModel3d derive_face_model_3d(const PointDistributionModel& pdm, double depth_scale);
 
-// Pose in the project's convention (face.hpp). focal_px: the camera's focal
+// Pose in the project's convention (face.hpp), relative to the line of
+// sight to the face (pose_reference.hpp: view_relative_pose). focal_px: the camera's focal
 // length in pixels (a webcam's is about the image width); the principal
 // point is the image centre. Uses the rigid points only (brows, nose, eyes,
 // mouth corners): the jaw outline slides with yaw and the lips with speech.

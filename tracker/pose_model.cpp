@@ -9,20 +9,6 @@ namespace {
 
 using nlohmann::json;
 
-json coefficients_json(const PoseFeatures& c) {
-  json out = json::object();
-  for (int i = 0; i < kPoseFeatureCount; ++i) out[kPoseFeatureNames[i]] = c[i];
-  return out;
-}
-
-// Throws json exceptions on missing or mistyped keys; the caller turns them
-// into an Error naming the file.
-PoseFeatures coefficients_from(const json& j) {
-  PoseFeatures c{};
-  for (int i = 0; i < kPoseFeatureCount; ++i) c[i] = j.at(kPoseFeatureNames[i]).get<double>();
-  return c;
-}
-
 }  // namespace
 
 Result<PoseModel> load_pose_model(const std::string& path) {
@@ -49,10 +35,15 @@ Result<PoseModel> load_pose_model(const std::string& path) {
                    std::to_string(kPoseModelVersion)};
     }
     PoseModel model;
-    model.mapping.yaw_deg = coefficients_from(doc.at("yaw_deg"));
-    model.mapping.pitch_deg = coefficients_from(doc.at("pitch_deg"));
-    model.mapping.roll_gain = doc.at("roll").at("gain").get<double>();
-    model.mapping.roll_offset_deg = doc.at("roll").at("offset_deg").get<double>();
+    PoseMapping& m = model.mapping;
+    m.ry_at_zero = doc.at("yaw").at("ry_at_zero").get<double>();
+    m.ry_per_tan_yaw = doc.at("yaw").at("ry_per_tan_yaw").get<double>();
+    m.rp_at_zero = doc.at("pitch").at("rp_at_zero").get<double>();
+    m.rp_per_tan_pitch = doc.at("pitch").at("rp_per_tan_pitch").get<double>();
+    m.eye_line_at_zero_deg = doc.at("roll").at("eye_line_at_zero_deg").get<double>();
+    m.eye_line_per_roll = doc.at("roll").at("eye_line_per_roll").get<double>();
+    if (m.ry_per_tan_yaw == 0 || m.rp_per_tan_pitch == 0 || m.eye_line_per_roll == 0)
+      return Error{path + ": bad pose model (a zero slope cannot be inverted)"};
     if (doc.contains("fit")) {
       const json& fit = doc.at("fit");
       model.fit.data_description = fit.value("data", "");
@@ -63,6 +54,12 @@ Result<PoseModel> load_pose_model(const std::string& path) {
         model.fit.held_out_mae_yaw_deg = mae.value("yaw", 0.0);
         model.fit.held_out_mae_pitch_deg = mae.value("pitch", 0.0);
         model.fit.held_out_mae_roll_deg = mae.value("roll", 0.0);
+      }
+      if (fit.contains("held_out_slope")) {
+        const json& slope = fit.at("held_out_slope");
+        model.fit.held_out_slope_yaw = slope.value("yaw", 0.0);
+        model.fit.held_out_slope_pitch = slope.value("pitch", 0.0);
+        model.fit.held_out_slope_roll = slope.value("roll", 0.0);
       }
     }
     return model;
@@ -76,20 +73,28 @@ Status save_pose_model(const std::string& path, const PoseModel& model) {
   doc["format"] = kPoseModelFormat;
   doc["version"] = kPoseModelVersion;
   doc["description"] =
-      "Geometric head pose (Yu et al. 2015, III.B): angle = sum of coefficient * feature of the "
-      "ratios Ry (nose tip offset across the eye-mouth line / eye distance) and Rp (nose tip "
-      "position along it / its length); roll = gain * eye-line angle + offset. Degrees; yaw > 0 "
-      "face turns to the image's left, pitch > 0 chin up, roll > 0 clockwise in the image.";
-  doc["yaw_deg"] = coefficients_json(model.mapping.yaw_deg);
-  doc["pitch_deg"] = coefficients_json(model.mapping.pitch_deg);
-  doc["roll"] = {{"gain", model.mapping.roll_gain}, {"offset_deg", model.mapping.roll_offset_deg}};
+      "Geometric head pose (Yu et al. 2015, III.B) with each ratio's forward model inverted: "
+      "Ry (nose tip offset across the eye-mouth line / eye distance) = ry_at_zero + "
+      "ry_per_tan_yaw * tan(yaw); Rp (nose tip position along it / its length) = rp_at_zero + "
+      "rp_per_tan_pitch * tan(pitch); eye-line angle = eye_line_at_zero_deg + eye_line_per_roll "
+      "* roll. Degrees, relative to the line of sight; yaw > 0 face turns to the image's left, "
+      "pitch > 0 chin up, roll > 0 clockwise in the image.";
+  const PoseMapping& m = model.mapping;
+  doc["yaw"] = {{"ry_at_zero", m.ry_at_zero}, {"ry_per_tan_yaw", m.ry_per_tan_yaw}};
+  doc["pitch"] = {{"rp_at_zero", m.rp_at_zero}, {"rp_per_tan_pitch", m.rp_per_tan_pitch}};
+  doc["roll"] = {{"eye_line_at_zero_deg", m.eye_line_at_zero_deg},
+                 {"eye_line_per_roll", m.eye_line_per_roll}};
   doc["fit"] = {{"data", model.fit.data_description},
                 {"train_count", model.fit.train_count},
                 {"held_out_count", model.fit.held_out_count},
                 {"held_out_mae_deg",
                  {{"yaw", model.fit.held_out_mae_yaw_deg},
                   {"pitch", model.fit.held_out_mae_pitch_deg},
-                  {"roll", model.fit.held_out_mae_roll_deg}}}};
+                  {"roll", model.fit.held_out_mae_roll_deg}}},
+                {"held_out_slope",
+                 {{"yaw", model.fit.held_out_slope_yaw},
+                  {"pitch", model.fit.held_out_slope_pitch},
+                  {"roll", model.fit.held_out_slope_roll}}}};
   std::ofstream out(path, std::ios::trunc);
   if (!out) return Error{path + ": cannot write pose model file"};
   out << doc.dump(2) << '\n';

@@ -1,5 +1,7 @@
 // The pose mapping's file format: a small versioned JSON document
-// ("format": "toonface-pose-geometric", "version": 1), see docs/pose.md.
+// ("format": "toonface-pose-geometric", "version": 2: the arctangent
+// mapping of geometric_pose.hpp; version 1 held the quadratic one), see
+// docs/pose.md.
 #pragma once
 
 #include <string>
@@ -10,7 +12,7 @@
 namespace toonface::tracker {
 
 inline constexpr const char* kPoseModelFormat = "toonface-pose-geometric";
-inline constexpr int kPoseModelVersion = 1;
+inline constexpr int kPoseModelVersion = 2;
 
 // How a mapping was fitted, stored beside the coefficients for the reader.
 struct PoseFitInfo {
@@ -20,6 +22,10 @@ struct PoseFitInfo {
   double held_out_mae_yaw_deg = 0;
   double held_out_mae_pitch_deg = 0;
   double held_out_mae_roll_deg = 0;
+  // Least-squares slope of the estimate on GENKI's held-out label.
+  double held_out_slope_yaw = 0;
+  double held_out_slope_pitch = 0;
+  double held_out_slope_roll = 0;
 };
 
 struct PoseModel {
@@ -28,8 +34,8 @@ struct PoseModel {
 };
 
 // Errors name the file and the problem: unreadable, not JSON, wrong format,
-// wrong version, missing or mistyped keys, a feature list that differs
-// from kPoseFeatureNames.
+// wrong version, missing or mistyped keys, a zero slope (a mapping that
+// cannot be inverted).
 Result<PoseModel> load_pose_model(const std::string& path);
 
 // Writes (replacing) `path`. Errors name the file.

@@ -1,36 +1,37 @@
-// Fits the geometric pose mapping (geometric_pose.hpp) on GENKI-4K's
-// pose-labelled face crops and writes it as a pose model file.
+// Fits the geometric pose mapping (geometric_pose.hpp) on pose-labelled
+// faces (GENKI-4K's crops and the CLM references of the shared clips) and
+// writes it as a pose model file.
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "common/result.hpp"
 #include "tracker/pose_model.hpp"
+#include "tracker/pose_reference.hpp"
 
 namespace toonface::tracker {
 
-struct PoseTrainingOptions {
-  // Duplicate groups (identical files) of which the smallest file number
-  // is a multiple of this are held out for testing; the rest train.
-  int held_out_every = 5;
-  // The 64x64 crops are enlarged to this side before the landmarks are fitted
-  // (dlib's detector needs ~80 px faces; the predictor's points are whole pixels).
-  int work_size_px = 256;
-  // true: dlib's detector frames the face, falling back to the crop mapped
-  // to a detector-like box when it finds none; false: always the mapped crop
-  // (find_faces' assume_face). Both gave the same held-out errors (within
-  // 0.05 deg) and the mapped crop is 10x faster, hence the default.
-  bool detect_in_crops = false;
-  std::string shape_model_path = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
-};
+// Version 1's quadratic mapping, fitted by least squares of each
+// view-relative reference angle on the ratios of `train` (degenerate ratios
+// skipped). Requires at least 6 usable samples.
+QuadraticPoseMapping fit_quadratic_pose_mapping(const std::vector<PoseSample>& train);
 
-// genki_dir holds file0001.jpg.., labels.txt (`smile yaw pitch roll`,
-// radians, line i = file i) and carryover_duplicates.txt (files dropped).
-// Prints progress, GENKI's sign convention as found from the data, and the
-// held-out mean absolute errors to stderr. Blocks for about a minute.
-// Guarantees: on success `out_path` holds the model and the returned info
-// is what was written to it. Errors name the file or folder at fault.
-Result<PoseFitInfo> train_pose_model(const std::string& genki_dir, const std::string& out_path,
-                                     const PoseTrainingOptions& options = {});
+// The arctangent mapping: each ratio regressed on its angle (Ry on
+// tan(yaw) cos(pitch), Rp on tan(pitch), the eye line on roll) by least squares, so
+// the noise of the ratio (face proportions, landmark jitter) does not pull
+// the estimate toward the middle of the training range; inverting the lines
+// gives an estimate whose slope against the reference is 1 on the training
+// data. Requires at least 2 usable samples with distinct angles.
+PoseMapping fit_pose_mapping(const std::vector<PoseSample>& train);
+
+// Fits fit_pose_mapping on the samples that are not held out, reports
+// (stderr) each source's correlation of the reference with the ratios (the
+// sign check of docs/pose.md) and GENKI's held-out MAE and slope, and
+// writes the model. Guarantees: on success `out_path` holds the model and
+// the returned info is what was written to it. Errors name the file.
+Result<PoseFitInfo> train_pose_model(const std::vector<PoseSample>& samples,
+                                     const std::string& data_description,
+                                     const std::string& out_path);
 
 }  // namespace toonface::tracker

@@ -64,9 +64,11 @@ TEST(NeutralPose, ZeroFramesLeavesPosesAlone) {
 TEST_F(PoseModelFile, CommittedModelLoadsWithPlausibleCoefficients) {
   Result<PoseModel> model = load_pose_model(testing::pose_model_path());
   ASSERT_TRUE(model.ok()) << model.error().message;
-  // Turning left moves the nose tip left (Ry < 0): yaw falls with Ry.
-  EXPECT_LT(model->mapping.yaw_deg[1], -30);
-  EXPECT_NEAR(model->mapping.roll_gain, 1.0, 0.2);
+  // Turning left moves the nose tip left (Ry falls) and raising the chin
+  // moves it up (Rp falls); the eye line turns with the roll.
+  EXPECT_LT(model->mapping.ry_per_tan_yaw, -0.2);
+  EXPECT_LT(model->mapping.rp_per_tan_pitch, -0.1);
+  EXPECT_NEAR(model->mapping.eye_line_per_roll, 1.0, 0.2);
   EXPECT_GT(model->fit.held_out_count, 500);
   EXPECT_GT(model->fit.held_out_mae_yaw_deg, 0);
   EXPECT_LT(model->fit.held_out_mae_yaw_deg, 8);
@@ -91,7 +93,26 @@ TEST_F(PoseModelFile, WrongFormatIsRefusedNamingTheFile) {
 
 TEST_F(PoseModelFile, MissingCoefficientIsRefused) {
   const std::string path =
-      write_variant("partial.json", [](nlohmann::json& d) { d["yaw_deg"].erase("ry"); });
+      write_variant("partial.json", [](nlohmann::json& d) { d["yaw"].erase("ry_per_tan_yaw"); });
+  Result<PoseModel> model = load_pose_model(path);
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().message.find(path), std::string::npos) << model.error().message;
+}
+
+TEST_F(PoseModelFile, VersionOneIsRefusedNamingTheFile) {
+  // Version 1 held the quadratic mapping, whose coefficients mean something
+  // else: an old file must not be read as a new one.
+  const std::string path = write_variant("v1.json", [](nlohmann::json& d) { d["version"] = 1; });
+  Result<PoseModel> model = load_pose_model(path);
+  ASSERT_FALSE(model.ok());
+  EXPECT_NE(model.error().message.find(path), std::string::npos) << model.error().message;
+  EXPECT_NE(model.error().message.find("version 1, expected 2"), std::string::npos)
+      << model.error().message;
+}
+
+TEST_F(PoseModelFile, ZeroSlopeIsRefused) {
+  const std::string path =
+      write_variant("flat.json", [](nlohmann::json& d) { d["pitch"]["rp_per_tan_pitch"] = 0; });
   Result<PoseModel> model = load_pose_model(path);
   ASSERT_FALSE(model.ok());
   EXPECT_NE(model.error().message.find(path), std::string::npos) << model.error().message;
@@ -107,17 +128,23 @@ TEST_F(PoseModelFile, NotJsonIsRefused) {
 
 TEST_F(PoseModelFile, SaveThenLoadRoundTrips) {
   PoseModel model;
-  model.mapping.yaw_deg = {1, 2, 3, 4, 5, 6};
-  model.mapping.roll_gain = 0.9;
+  model.mapping.ry_at_zero = 0.01;
+  model.mapping.ry_per_tan_yaw = -0.5;
+  model.mapping.rp_per_tan_pitch = -0.3;
+  model.mapping.eye_line_per_roll = 0.9;
   model.fit.held_out_mae_pitch_deg = 4.5;
+  model.fit.held_out_slope_pitch = 0.95;
   const std::string path = (dir_ / "round.json").string();
   ASSERT_TRUE(save_pose_model(path, model).ok());
   Result<PoseModel> loaded = load_pose_model(path);
   ASSERT_TRUE(loaded.ok()) << loaded.error().message;
-  EXPECT_EQ(loaded->mapping.yaw_deg, model.mapping.yaw_deg);
-  EXPECT_EQ(loaded->mapping.pitch_deg, model.mapping.pitch_deg);
-  EXPECT_DOUBLE_EQ(loaded->mapping.roll_gain, 0.9);
+  EXPECT_DOUBLE_EQ(loaded->mapping.ry_at_zero, 0.01);
+  EXPECT_DOUBLE_EQ(loaded->mapping.ry_per_tan_yaw, -0.5);
+  EXPECT_DOUBLE_EQ(loaded->mapping.rp_at_zero, model.mapping.rp_at_zero);
+  EXPECT_DOUBLE_EQ(loaded->mapping.rp_per_tan_pitch, -0.3);
+  EXPECT_DOUBLE_EQ(loaded->mapping.eye_line_per_roll, 0.9);
   EXPECT_DOUBLE_EQ(loaded->fit.held_out_mae_pitch_deg, 4.5);
+  EXPECT_DOUBLE_EQ(loaded->fit.held_out_slope_pitch, 0.95);
 }
 
 TEST_F(PoseModelFile, TrackerCreateReportsABadPoseModel) {

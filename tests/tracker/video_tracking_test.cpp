@@ -6,12 +6,14 @@
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <vector>
 
 #include "tests/support/data_dir.hpp"
 #include "tests/tracker/tracker_fixture.hpp"
+#include "tracker/pose_reference.hpp"
 
 namespace toonface::tracker {
 namespace {
@@ -91,6 +93,34 @@ TEST(VideoTracking, TracksVideo14AndItsYawFollowsTheClmReference) {
   const double r = pearson(ours, reference);
   std::printf("video14: yaw vs CLM Ry over %zu frames: r = %.3f\n", ours.size(), r);
   EXPECT_GE(r, 0.8);
+
+  // The default estimator against the reference on every axis (issue 14):
+  // the slopes and errors of `toonface eval -m 10` on video14 with a margin.
+  // CLM's pitch zero sits ~5 deg from ours and its pitch follows ours at
+  // r ~0.6 here, hence the looser pitch bounds (docs/pose.md).
+  auto track = load_clm_track(pose_ref, fp_ref);
+  ASSERT_TRUE(track.ok()) << track.error().message;
+  std::vector<std::optional<Landmarks>> shapes;
+  for (const auto& s : states)
+    shapes.push_back(s.tracked ? std::optional(s.face.landmarks) : std::nullopt);
+  const std::vector<bool> trusted = trusted_clm_frames(*track, shapes, {640, 480});
+  std::vector<HeadPose> estimated, clm;
+  for (size_t i = 0; i < states.size(); ++i) {
+    if (!trusted[i]) continue;
+    estimated.push_back(states[i].face.pose);
+    clm.push_back((*track)[i].view_relative);
+  }
+  ASSERT_GE(estimated.size(), 140u);
+  const PoseAgreement a = pose_agreement(estimated, clm);
+  std::printf("video14 vs CLM (%d frames): MAE %.2f %.2f %.2f deg, slope %.2f %.2f %.2f\n",
+              a.yaw.frames, a.yaw.mae_deg, a.pitch.mae_deg, a.roll.mae_deg, a.yaw.slope,
+              a.pitch.slope, a.roll.slope);
+  EXPECT_LT(a.yaw.mae_deg, 3.5);
+  EXPECT_NEAR(a.yaw.slope, 1.0, 0.3);
+  EXPECT_LT(a.roll.mae_deg, 3.0);
+  EXPECT_NEAR(a.roll.slope, 1.0, 0.15);
+  EXPECT_LT(a.pitch.mae_deg, 7.5);
+  EXPECT_GT(a.pitch.slope, 0.35);
 }
 
 }  // namespace
