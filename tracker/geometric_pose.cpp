@@ -41,6 +41,13 @@ PoseRatios measure_pose_ratios(const Landmarks& landmarks) {
   const cv::Point2d nose = nose_tip - eye_mid;
   ratios.rp = nose.dot(down) / lf;
   ratios.ry = nose.dot(across) / le;
+  const cv::Point2d along_eyes = eye_vector / le;
+  // along_eyes turned a quarter clockwise on screen: down for an upright face.
+  const cv::Point2d below_eyes(-along_eyes.y, along_eyes.x);
+  const double mouth_below = face_axis.dot(below_eyes);
+  if (std::abs(mouth_below) < 1e-6) return PoseRatios{};
+  ratios.ry_eye = nose.dot(along_eyes) / le;
+  ratios.rp_eye = nose.dot(below_eyes) / mouth_below;
   ratios.valid = true;
   return ratios;
 }
@@ -64,11 +71,10 @@ HeadPose map_pose(const PoseRatios& ratios, const QuadraticPoseMapping& mapping)
 HeadPose map_pose(const PoseRatios& ratios, const PoseMapping& m) {
   HeadPose pose;
   if (!ratios.valid) return pose;
-  const double pitch_rad = std::atan((ratios.rp - m.rp_at_zero) / m.rp_per_tan_pitch);
-  // A pitched head shows the nose's depth foreshortened by cos(pitch) to a
-  // turn about the vertical, so the same yaw moves the tip less.
-  pose.yaw_deg =
-      std::atan((ratios.ry - m.ry_at_zero) / (m.ry_per_tan_yaw * std::cos(pitch_rad))) * kDegPerRad;
+  const double pitch_rad = std::atan((ratios.rp_eye - m.rp_at_zero) / m.rp_per_tan_pitch);
+  const double per_tan_yaw =
+      m.ry_per_tan_yaw * std::cos(pitch_rad) + m.ry_per_tan_yaw_sin_pitch * std::sin(pitch_rad);
+  pose.yaw_deg = std::atan((ratios.ry_eye - m.ry_at_zero) / per_tan_yaw) * kDegPerRad;
   pose.pitch_deg = pitch_rad * kDegPerRad;
   pose.roll_deg = (ratios.eye_line_deg - m.eye_line_at_zero_deg) / m.eye_line_per_roll;
   return pose;

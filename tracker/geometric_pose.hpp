@@ -21,6 +21,14 @@ struct PoseRatios {
   // Ry = Ln / Le: the nose tip's signed offset across that line, positive
   // toward the image's right for an upright face.
   double ry = 0;
+  // The same two ratios in the frame of the eye line, which stays level in
+  // the image when the head pitches and turns (the eyes share their height
+  // and depth); the eye-mouth line tilts when both happen. ry_eye: the nose
+  // tip's offset along the eye line from the eye midpoint / the eye
+  // distance; rp_eye: its offset perpendicular to the eye line (down for an
+  // upright face) / the mouth midpoint's.
+  double ry_eye = 0;
+  double rp_eye = 0;
   // False when the eyes or the eye-mouth line are degenerate (zero length);
   // the ratios are then 0.
   bool valid = false;
@@ -53,17 +61,24 @@ struct QuadraticPoseMapping {
 HeadPose map_pose(const PoseRatios& ratios, const QuadraticPoseMapping& mapping);
 
 // The mapping from ratios to angles (model version 2, docs/pose.md): each
-// ratio's forward model, inverted. The nose tip stands in front of the eyes
-// and the mouth: a turn by yaw moves it across by depth * sin(yaw) while
-// the eye distance shrinks by cos(yaw), so Ry is linear in tan(yaw), its
-// slope foreshortened by cos(pitch) (yaw turns about the image vertical,
-// after the pitch: face.hpp); Rp is linear in tan(pitch) and, yaw moving no
-// point vertically, free of yaw; the eye line turns with the roll. The default
-// is an uncalibrated guess for use without a model file; the real one comes
-// from models/pose_geometric.json.
+// ratio's forward model, inverted; it reads the eye-line ratios (ry_eye,
+// rp_eye). The nose tip stands in front of the eyes: a turn by yaw moves it
+// along the eye line by its depth * sin(yaw) while the eye distance shrinks
+// by cos(yaw), so Ry is linear in tan(yaw). Yaw turns about the image
+// vertical after the pitch (face.hpp), and pitching brings the tip (below
+// the eyes) nearer or farther, so its depth there is d cos(pitch) + h
+// sin(pitch): Ry = ry_at_zero + tan(yaw) * (ry_per_tan_yaw * cos(pitch) +
+// ry_per_tan_yaw_sin_pitch * sin(pitch)). Yaw moves no point vertically,
+// so Rp is linear in tan(pitch) alone (to first order: the mouth's own
+// depth adds a term in tan(pitch) * Rp, which made the synthetic test of
+// pose_range_test.cpp worse, perspective dominating it); the eye line turns
+// with the roll.
+// The default is an uncalibrated guess for use without a model file; the
+// real one comes from models/pose_geometric.json.
 struct PoseMapping {
   double ry_at_zero = 0;          // Ry of a face at yaw 0
   double ry_per_tan_yaw = -0.48;  // dRy / dtan(yaw) at pitch 0 (< 0: the tip moves left)
+  double ry_per_tan_yaw_sin_pitch = 0;
   double rp_at_zero = 0.4;
   double rp_per_tan_pitch = -0.38;  // dRp / dtan(pitch) (< 0: the tip rises)
   double eye_line_at_zero_deg = 0;  // eye-line angle = at_zero + per_roll * roll

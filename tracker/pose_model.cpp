@@ -38,6 +38,7 @@ Result<PoseModel> load_pose_model(const std::string& path) {
     PoseMapping& m = model.mapping;
     m.ry_at_zero = doc.at("yaw").at("ry_at_zero").get<double>();
     m.ry_per_tan_yaw = doc.at("yaw").at("ry_per_tan_yaw").get<double>();
+    m.ry_per_tan_yaw_sin_pitch = doc.at("yaw").at("ry_per_tan_yaw_sin_pitch").get<double>();
     m.rp_at_zero = doc.at("pitch").at("rp_at_zero").get<double>();
     m.rp_per_tan_pitch = doc.at("pitch").at("rp_per_tan_pitch").get<double>();
     m.eye_line_at_zero_deg = doc.at("roll").at("eye_line_at_zero_deg").get<double>();
@@ -73,14 +74,18 @@ Status save_pose_model(const std::string& path, const PoseModel& model) {
   doc["format"] = kPoseModelFormat;
   doc["version"] = kPoseModelVersion;
   doc["description"] =
-      "Geometric head pose (Yu et al. 2015, III.B) with each ratio's forward model inverted: "
-      "Ry (nose tip offset across the eye-mouth line / eye distance) = ry_at_zero + "
-      "ry_per_tan_yaw * tan(yaw); Rp (nose tip position along it / its length) = rp_at_zero + "
-      "rp_per_tan_pitch * tan(pitch); eye-line angle = eye_line_at_zero_deg + eye_line_per_roll "
-      "* roll. Degrees, relative to the line of sight; yaw > 0 face turns to the image's left, "
-      "pitch > 0 chin up, roll > 0 clockwise in the image.";
+      "Geometric head pose (Yu et al. 2015, III.B) with each ratio's forward model inverted, the "
+      "ratios taken in the frame of the eye line: Ry (nose tip offset from the eye midpoint along "
+      "the eye line / eye distance) = ry_at_zero + tan(yaw) * (ry_per_tan_yaw * cos(pitch) + "
+      "ry_per_tan_yaw_sin_pitch * sin(pitch)); Rp (its offset perpendicular to the eye line / "
+      "the mouth midpoint's) = rp_at_zero + rp_per_tan_pitch * tan(pitch); eye-line angle = "
+      "eye_line_at_zero_deg + eye_line_per_roll * roll. Degrees, relative to the line of sight; "
+      "yaw > 0 face turns to the image's left, pitch > 0 chin up, roll > 0 clockwise in the "
+      "image.";
   const PoseMapping& m = model.mapping;
-  doc["yaw"] = {{"ry_at_zero", m.ry_at_zero}, {"ry_per_tan_yaw", m.ry_per_tan_yaw}};
+  doc["yaw"] = {{"ry_at_zero", m.ry_at_zero},
+                {"ry_per_tan_yaw", m.ry_per_tan_yaw},
+                {"ry_per_tan_yaw_sin_pitch", m.ry_per_tan_yaw_sin_pitch}};
   doc["pitch"] = {{"rp_at_zero", m.rp_at_zero}, {"rp_per_tan_pitch", m.rp_per_tan_pitch}};
   doc["roll"] = {{"eye_line_at_zero_deg", m.eye_line_at_zero_deg},
                  {"eye_line_per_roll", m.eye_line_per_roll}};

@@ -67,20 +67,30 @@ QuadraticPoseMapping fit_quadratic_pose_mapping(const std::vector<PoseSample>& t
 }
 
 PoseMapping fit_pose_mapping(const std::vector<PoseSample>& train) {
-  std::vector<double> tan_yaw, tan_pitch, roll, ry, rp, eye;
+  std::vector<double> tan_pitch, roll, rp, eye;
+  std::vector<std::array<double, 3>> yaw_terms;
+  std::vector<double> ry;
   for (const PoseSample& s : train) {
     const PoseRatios r = measure_pose_ratios(s.landmarks);
     if (!r.valid) continue;
-    tan_yaw.push_back(tan_deg(s.reference.yaw_deg) * std::cos(s.reference.pitch_deg / kDegPerRad));
+    const double t = tan_deg(s.reference.yaw_deg), p = s.reference.pitch_deg / kDegPerRad;
+    yaw_terms.push_back({1.0, t * std::cos(p), t * std::sin(p)});
+    ry.push_back(r.ry_eye);
     tan_pitch.push_back(tan_deg(s.reference.pitch_deg));
     roll.push_back(s.reference.roll_deg);
-    ry.push_back(r.ry);
-    rp.push_back(r.rp);
+    rp.push_back(r.rp_eye);
     eye.push_back(r.eye_line_deg);
   }
   PoseMapping m;
-  const Line y = fit_line(tan_yaw, ry), p = fit_line(tan_pitch, rp), e = fit_line(roll, eye);
-  m.ry_at_zero = y.intercept, m.ry_per_tan_yaw = y.slope;
+  Eigen::MatrixXd f(static_cast<Eigen::Index>(ry.size()), 3);
+  Eigen::VectorXd y(static_cast<Eigen::Index>(ry.size()));
+  for (size_t i = 0; i < ry.size(); ++i) {
+    for (int j = 0; j < 3; ++j) f(static_cast<Eigen::Index>(i), j) = yaw_terms[i][j];
+    y(static_cast<Eigen::Index>(i)) = ry[i];
+  }
+  const Eigen::VectorXd c = f.colPivHouseholderQr().solve(y);
+  m.ry_at_zero = c(0), m.ry_per_tan_yaw = c(1), m.ry_per_tan_yaw_sin_pitch = c(2);
+  const Line p = fit_line(tan_pitch, rp), e = fit_line(roll, eye);
   m.rp_at_zero = p.intercept, m.rp_per_tan_pitch = p.slope;
   m.eye_line_at_zero_deg = e.intercept, m.eye_line_per_roll = e.slope;
   return m;
@@ -105,8 +115,8 @@ Result<PoseFitInfo> train_pose_model(const std::vector<PoseSample>& samples,
     const PoseRatios r = measure_pose_ratios(s.landmarks);
     if (!r.valid) continue;
     auto& v = by_source[s.source];
-    v[0].push_back(s.reference.yaw_deg), v[1].push_back(-r.ry);
-    v[2].push_back(s.reference.pitch_deg), v[3].push_back(-r.rp);
+    v[0].push_back(s.reference.yaw_deg), v[1].push_back(-r.ry_eye);
+    v[2].push_back(s.reference.pitch_deg), v[3].push_back(-r.rp_eye);
     v[4].push_back(s.reference.roll_deg), v[5].push_back(r.eye_line_deg);
   }
   for (const auto& [source, v] : by_source) {

@@ -17,12 +17,12 @@ namespace toonface::tracker {
 // skipped). Requires at least 6 usable samples.
 QuadraticPoseMapping fit_quadratic_pose_mapping(const std::vector<PoseSample>& train);
 
-// The arctangent mapping: each ratio regressed on its angle (Ry on
-// tan(yaw) cos(pitch), Rp on tan(pitch), the eye line on roll) by least squares, so
-// the noise of the ratio (face proportions, landmark jitter) does not pull
-// the estimate toward the middle of the training range; inverting the lines
-// gives an estimate whose slope against the reference is 1 on the training
-// data. Requires at least 2 usable samples with distinct angles.
+// The arctangent mapping: each eye-line ratio regressed on its angle (Ry
+// on tan(yaw) cos(pitch) and tan(yaw) sin(pitch), Rp on tan(pitch), the eye
+// line on roll) by least squares, so the noise of the ratio (face proportions, landmark jitter)
+// does not pull the estimate toward the middle of the training range; inverting the lines gives an
+// estimate whose slope against the reference is 1 on the training data. Requires at least 2 usable
+// samples with distinct angles.
 PoseMapping fit_pose_mapping(const std::vector<PoseSample>& train);
 
 // Fits fit_pose_mapping on the samples that are not held out, reports

@@ -116,10 +116,15 @@ TEST(PoseRatios, RollIsTheEyeLineAngleAndRatiosIgnoreRotationAndScale) {
   EXPECT_NEAR(upright.eye_line_deg, 0, 1e-6);
   EXPECT_NEAR(upright.rp, 40.0 / 70.0, 1e-6);
   EXPECT_NEAR(upright.ry, -6.0 / 60.0, 1e-6);
+  // Upright, the eye line is perpendicular to the eye-mouth line: both frames agree.
+  EXPECT_NEAR(upright.rp_eye, upright.rp, 1e-6);
+  EXPECT_NEAR(upright.ry_eye, upright.ry, 1e-6);
   const PoseRatios turned = measure_pose_ratios(rotated(f.build(), 15, {130, 135}, 1.7));
   EXPECT_NEAR(turned.eye_line_deg, 15, 1e-3);
   EXPECT_NEAR(turned.rp, upright.rp, 1e-4);
   EXPECT_NEAR(turned.ry, upright.ry, 1e-4);
+  EXPECT_NEAR(turned.rp_eye, upright.rp_eye, 1e-4);
+  EXPECT_NEAR(turned.ry_eye, upright.ry_eye, 1e-4);
 }
 
 TEST(PoseRatios, DegenerateShapeIsInvalidAndGivesZeroPose) {
