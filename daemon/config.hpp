@@ -59,7 +59,7 @@ struct TrackerConfig {
   std::string pdm_model_path;                // models/pdm_68.json (shape model)
   std::string face3d_model_path;             // models/face3d_68.json (PnP mean face)
   std::string box_mapping_path;              // models/box_mapping.json (still-image detectors)
-  std::string pose_estimator = "geometric";  // "geometric" or "pnp"
+  std::string pose_estimator = "pnp";  // "pnp" or "geometric"
   // One Euro filters on the shape model's parameters (tracker/face_tracker.hpp).
   double rigid_min_cutoff_hz = 1.0;
   double rigid_beta = 1.0;

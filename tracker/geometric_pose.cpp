@@ -41,6 +41,13 @@ PoseRatios measure_pose_ratios(const Landmarks& landmarks) {
   const cv::Point2d nose = nose_tip - eye_mid;
   ratios.rp = nose.dot(down) / lf;
   ratios.ry = nose.dot(across) / le;
+  const cv::Point2d along_eyes = eye_vector / le;
+  // along_eyes turned a quarter clockwise on screen: down for an upright face.
+  const cv::Point2d below_eyes(-along_eyes.y, along_eyes.x);
+  const double mouth_below = face_axis.dot(below_eyes);
+  if (std::abs(mouth_below) < 1e-6) return PoseRatios{};
+  ratios.ry_eye = nose.dot(along_eyes) / le;
+  ratios.rp_eye = nose.dot(below_eyes) / mouth_below;
   ratios.valid = true;
   return ratios;
 }
@@ -49,7 +56,7 @@ PoseFeatures pose_features(const PoseRatios& r) {
   return {1.0, r.ry, r.rp, r.ry * r.ry, r.rp * r.rp, r.ry * r.rp};
 }
 
-HeadPose map_pose(const PoseRatios& ratios, const PoseMapping& mapping) {
+HeadPose map_pose(const PoseRatios& ratios, const QuadraticPoseMapping& mapping) {
   HeadPose pose;
   if (!ratios.valid) return pose;
   const PoseFeatures f = pose_features(ratios);
@@ -58,6 +65,18 @@ HeadPose map_pose(const PoseRatios& ratios, const PoseMapping& mapping) {
     pose.pitch_deg += mapping.pitch_deg[i] * f[i];
   }
   pose.roll_deg = mapping.roll_gain * ratios.eye_line_deg + mapping.roll_offset_deg;
+  return pose;
+}
+
+HeadPose map_pose(const PoseRatios& ratios, const PoseMapping& m) {
+  HeadPose pose;
+  if (!ratios.valid) return pose;
+  const double pitch_rad = std::atan((ratios.rp_eye - m.rp_at_zero) / m.rp_per_tan_pitch);
+  const double per_tan_yaw =
+      m.ry_per_tan_yaw * std::cos(pitch_rad) + m.ry_per_tan_yaw_sin_pitch * std::sin(pitch_rad);
+  pose.yaw_deg = std::atan((ratios.ry_eye - m.ry_at_zero) / per_tan_yaw) * kDegPerRad;
+  pose.pitch_deg = pitch_rad * kDegPerRad;
+  pose.roll_deg = (ratios.eye_line_deg - m.eye_line_at_zero_deg) / m.eye_line_per_roll;
   return pose;
 }
 
