@@ -54,11 +54,11 @@ struct TrackerConfig {
   // The old fixed detection scale: read so that a config that still sets it
   // loads (with a warning); it has no effect.
   std::optional<double> deprecated_detect_scale;
-  std::string smile_model_path;              // models/smile_svm.json
-  std::string emotion_model_path;            // models/emotion_svm.json
-  std::string pdm_model_path;                // models/pdm_68.json (shape model)
-  std::string face3d_model_path;             // models/face3d_68.json (PnP mean face)
-  std::string box_mapping_path;              // models/box_mapping.json (still-image detectors)
+  std::string smile_model_path;        // models/smile_svm.json
+  std::string emotion_model_path;      // models/emotion_svm.json
+  std::string pdm_model_path;          // models/pdm_68.json (shape model)
+  std::string face3d_model_path;       // models/face3d_68.json (PnP mean face)
+  std::string box_mapping_path;        // models/box_mapping.json (still-image detectors)
   std::string pose_estimator = "pnp";  // "pnp" or "geometric"
   // One Euro filters on the shape model's parameters (tracker/face_tracker.hpp).
   double rigid_min_cutoff_hz = 1.0;
