@@ -14,18 +14,19 @@
 namespace toonface::testing {
 namespace {
 
-// The avatar's smile at every output tick of `clip`, replayed with the
-// default settings (30 fps out).
-std::vector<double> smile_by_tick(const std::string& clip, const TempDir& dir) {
+// The avatar's parameter `name` at every output tick of `clip`, replayed
+// with the default settings (30 fps out).
+std::vector<double> param_by_tick(const std::string& clip, const TempDir& dir,
+                                  const std::string& name) {
   const auto log = dir / "params.jsonl";
   const auto r = run(toonface_exe() + " replay " + shell_quote(clip) + " --output " +
                          (dir / "out.mkv") + " --params-log " + log,
                      dir.path(), "replay");
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  std::vector<double> smile;
+  std::vector<double> values;
   for (const std::string& line : lines_of(read_file(log)))
-    smile.push_back(nlohmann::json::parse(line).at("params").at("smile").get<double>());
-  return smile;
+    values.push_back(nlohmann::json::parse(line).at("params").at(name).get<double>());
+  return values;
 }
 
 // video14's wide open grin (frames 157-168, 10.5-11.2 s; the smile model
@@ -35,7 +36,7 @@ std::vector<double> smile_by_tick(const std::string& clip, const TempDir& dir) {
 TEST(Expression, AGrinShowsWhereverTheClipStarts) {
   TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
   TempDir dir;
-  const std::vector<double> plain = smile_by_tick(clip, dir);
+  const std::vector<double> plain = param_by_tick(clip, dir, "smile");
   ASSERT_GE(plain.size(), 340u);
   // 11 s at 30 fps.
   EXPECT_GE(plain[330], 0.6) << "the grin at 11 s";
@@ -49,7 +50,7 @@ TEST(Expression, AGrinShowsWhereverTheClipStarts) {
                             grin_first,
                         dir.path(), "ffmpeg");
   ASSERT_EQ(made.exit_code, 0) << made.err;
-  const std::vector<double> first = smile_by_tick(grin_first, dir);
+  const std::vector<double> first = param_by_tick(grin_first, dir, "smile");
   ASSERT_GE(first.size(), 340u);
   // The grin is frames 2-13 of the made clip (ticks 4-27). The avatar eases
   // in over found_ease_s (0.3 s) once the face is found on frame 1.
@@ -57,6 +58,25 @@ TEST(Expression, AGrinShowsWhereverTheClipStarts) {
   // After it, a stretch where he does not smile (video14's 0.8-1.6 s).
   EXPECT_LT(*std::min_element(first.begin() + 40, first.begin() + 60), 0.1)
       << "not stuck at a grin";
+}
+
+// video14's strong brow raise at 9 s (frames 134-138, eyes wide, brows
+// high): dlib's fit puts the brows lower there, so the brows are read from
+// the image. The avatar's brows rise at least half way; a second before,
+// with the face at rest, they stay down.
+TEST(Expression, TheBrowRaiseAtNineSecondsShows) {
+  TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
+  TempDir dir;
+  const std::vector<double> left = param_by_tick(clip, dir, "brow_left");
+  const std::vector<double> right = param_by_tick(clip, dir, "brow_right");
+  ASSERT_GE(left.size(), 340u);
+  ASSERT_EQ(left.size(), right.size());
+  // Frames 134-138 are ticks 268-277; the filter takes a tick or two.
+  const double raised = *std::max_element(left.begin() + 268, left.begin() + 280);
+  EXPECT_GE(raised, 0.5);
+  EXPECT_GE(*std::max_element(right.begin() + 268, right.begin() + 280), 0.5);
+  // Frames 126-131 (ticks 252-263): the face at rest.
+  EXPECT_LT(*std::max_element(left.begin() + 252, left.begin() + 263), 0.3);
 }
 
 // A 1920x1080 clip with video14 at a quarter of its size in the middle

@@ -98,6 +98,26 @@ TEST(Daemon, ReloadingATrackerSettingRestartsThePipeline) {
   EXPECT_EQ(r.err.find("applied live"), std::string::npos) << r.err;
 }
 
+// SIGUSR1 asks for a new calibration of the user's rest while running (its
+// default action would end the process): the pipeline goes on, unrestarted.
+TEST(Daemon, Sigusr1RecalibratesWithoutRestartingThePipeline) {
+  TOONFACE_REQUIRE_DATA(clip, "video/webcam/change_lighting.wmv");
+  TempDir dir;
+  const auto config = dir / "toonface.toml";
+  const auto out = dir / "avatar.mkv";
+  std::ofstream(config) << config_text(clip, out, "");
+  Process daemon(toonface_exe() + " run --config " + config, dir.path(), "daemon");
+  ASSERT_TRUE(started(daemon, 1)) << daemon.err_so_far();
+  daemon.signal(SIGUSR1);
+  EXPECT_TRUE(logged(daemon, "recalibrating")) << daemon.err_so_far();
+  daemon.signal(SIGTERM);
+  const auto r = daemon.wait(std::chrono::seconds(30));
+  EXPECT_EQ(r.term_signal, 0) << r.err;
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err.find("restarting the pipeline"), std::string::npos) << r.err;
+  EXPECT_TRUE(probe(out, dir.path()).has_value()) << r.err;
+}
+
 // input.loop = false: the daemon plays a file once and stops by itself,
 // with the whole file written.
 TEST(Daemon, AFileWithoutLoopIsPlayedOnceAndTheDaemonStops) {
