@@ -12,8 +12,14 @@ endif()
 # "address,undefined" or "thread"; empty for none.
 set(TOONFACE_SANITIZE "" CACHE STRING "Sanitizers to build with")
 option(TOONFACE_BUILD_TESTS "Build the tests" ON)
+# Warnings are errors for CI and developers (scripts/test.sh turns it on), not
+# for users: a newer compiler's new warning must not stop their build.
+option(TOONFACE_WERROR "Treat warnings as errors" OFF)
 
-add_compile_options(-Wall -Wextra -Werror)
+add_compile_options(-Wall -Wextra)
+if(TOONFACE_WERROR)
+  add_compile_options(-Werror)
+endif()
 # RelWithDebInfo's debug information. "lines" (-g1: functions and line
 # tables) is what stack traces, sanitizer reports and perf need, and compiles
 # the dlib, Eigen and gtest code in two thirds of full -g's time (63 s against

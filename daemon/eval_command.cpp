@@ -634,7 +634,10 @@ int run_train_pdm(const TrainPdmArgs& args) {
     return kExitFailure;
   }
   std::string description = "300-W annotations:";
-  for (const auto& d : args.data_dirs) description += " " + fs::path(d).filename().string();
+  // Two appends, not `" " + name`: GCC 12 at -O3 takes the insert into that
+  // temporary for an overlapping memcpy (a false -Wrestrict, GCC bug 105329).
+  for (const auto& d : args.data_dirs)
+    description.append(" ").append(fs::path(d).filename().string());
   description += " (" + std::to_string(shapes->size()) + " shapes, mirrored copies added)";
   auto model = tracker::train_pdm(*shapes, description);
   if (!model.ok()) {

@@ -6,6 +6,7 @@
 #   2. the pipeline's threads under ThreadSanitizer, and the unit tests of
 #      common/, daemon/io/ and the pipeline under AddressSanitizer + UBSan;
 #   3. clang-format on every C++ file.
+# Its builds treat warnings as errors (TOONFACE_WERROR, off for users).
 # Needs ../shared/data beside the checkout (or TOONFACE_DATA).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,7 +24,7 @@ echo "== format check"
 git ls-files '*.cpp' '*.hpp' | xargs clang-format --dry-run --Werror
 
 echo "== release build and full suite"
-cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTOONFACE_WERROR=ON >/dev/null
 cmake --build build -j"$jobs"
 (cd build && ctest --output-on-failure -j"$jobs" --timeout 600 -LE qemu)
 
@@ -37,12 +38,14 @@ if [ "${TOONFACE_V4L2_TESTS:-1}" = 1 ]; then
 fi
 
 echo "== ThreadSanitizer: the pipeline"
-cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTOONFACE_SANITIZE=thread >/dev/null
+cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTOONFACE_SANITIZE=thread \
+  -DTOONFACE_WERROR=ON >/dev/null
 cmake --build build-tsan -j"$jobs" --target test_pipeline
 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" build-tsan/tests/test_pipeline
 
 echo "== AddressSanitizer + UBSan: common, io, pipeline"
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTOONFACE_SANITIZE=address,undefined >/dev/null
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTOONFACE_SANITIZE=address,undefined \
+  -DTOONFACE_WERROR=ON >/dev/null
 cmake --build build-asan -j"$jobs" --target test_common test_io test_pipeline
 export ASAN_OPTIONS="detect_leaks=1" UBSAN_OPTIONS="halt_on_error=1 print_stacktrace=1"
 build-asan/tests/test_common
