@@ -8,9 +8,16 @@ target_link_libraries(toonface_daemon
          opencv_imgproc opencv_imgcodecs spdlog::spdlog tomlplusplus::tomlplusplus
          nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads
   PRIVATE PkgConfig::SYSTEMD glfw)
+# Where default_models_dir() looks (daemon/config.hpp). The installed models
+# are found from the executable, so only the path from bin/ to them is
+# compiled in; the absolute one is the fallback when /proc is not readable.
 include(GNUInstallDirs)
-target_compile_definitions(toonface_daemon PUBLIC
+file(RELATIVE_PATH TOONFACE_MODELS_FROM_BINDIR "${CMAKE_INSTALL_FULL_BINDIR}"
+     "${CMAKE_INSTALL_FULL_DATADIR}/toonface/models")
+set_property(SOURCE config.cpp APPEND PROPERTY COMPILE_DEFINITIONS
   TOONFACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TOONFACE_BUILD_DIR="${PROJECT_BINARY_DIR}"
+  TOONFACE_MODELS_FROM_BINDIR="${TOONFACE_MODELS_FROM_BINDIR}"
   TOONFACE_INSTALLED_MODELS_DIR="${CMAKE_INSTALL_FULL_DATADIR}/toonface/models")
 
 add_executable(toonface main.cpp)

@@ -2,6 +2,7 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
@@ -195,14 +196,42 @@ std::optional<std::string> missing_file(const std::string& path) {
 
 }  // namespace
 
+std::optional<std::string> build_tree_source_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return std::nullopt;
+  const fs::path build = fs::weakly_canonical(TOONFACE_BUILD_DIR, ec);
+  if (ec) return std::nullopt;
+  // The kernel gives /proc/self/exe with symlinks resolved, so a prefix match
+  // on the canonical build folder takes in build/daemon/, build/tests/ and
+  // build/bench/ and nothing else.
+  if (std::mismatch(build.begin(), build.end(), exe.begin(), exe.end()).first != build.end())
+    return std::nullopt;
+  return std::string(TOONFACE_SOURCE_DIR);
+}
+
 std::string default_models_dir() {
   if (const char* env = std::getenv("TOONFACE_MODELS"); env != nullptr && *env != '\0') return env;
-  // A build tree uses its own checkout's models; an installed copy whose
-  // checkout is gone uses the installed ones.
-  const fs::path source_models = fs::path(TOONFACE_SOURCE_DIR) / "models";
   std::error_code ec;
-  if (fs::exists(source_models, ec)) return source_models.string();
-  return TOONFACE_INSTALLED_MODELS_DIR;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  // Found from the executable, not from the prefix it was configured with, so
+  // a prefix given at install time (cmake --install --prefix, DESTDIR) or a
+  // moved one works. Checked before the build tree so that a prefix inside
+  // the build folder uses what was installed there.
+  const fs::path installed =
+      ec ? fs::path(TOONFACE_INSTALLED_MODELS_DIR)
+         : (exe.parent_path() / TOONFACE_MODELS_FROM_BINDIR).lexically_normal();
+  if (fs::is_directory(installed, ec)) return installed.string();
+  if (auto source = build_tree_source_dir()) return (fs::path(*source) / "models").string();
+  // Not there either: name the installed folder in the error that follows.
+  return installed.string();
+}
+
+std::string default_data_dir() {
+  if (const char* env = std::getenv("TOONFACE_DATA"); env != nullptr && *env != '\0') return env;
+  if (auto source = build_tree_source_dir())
+    return (fs::path(*source) / ".." / "shared" / "data").lexically_normal().string();
+  return {};
 }
 
 Config default_config() {

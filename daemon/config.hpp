@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -132,8 +133,22 @@ Result<LoadedConfig> load_config(const std::string& path);
 // name the key as the TOML file would.
 Result<LoadedConfig> validate_config(Config config, const std::string& origin);
 
-// $TOONFACE_MODELS, else the source tree's models/ (a build tree), else the
-// installed share/toonface/models.
+// The folder of the shipped models when the config does not name a file:
+// $TOONFACE_MODELS; else share/toonface/models of the prefix the executable
+// is installed in (../share/toonface/models from its bin/), when that folder
+// exists; else, for an executable of a build tree (toonface, the tests, the
+// benches), its checkout's models/; else that installed folder anyway, so
+// that the missing file's error names it. An installed binary never reads a
+// checkout, even one still on disk.
 std::string default_models_dir();
+
+// The checkout this executable was built from, when it runs from that
+// checkout's build folder; nullopt for an installed copy.
+std::optional<std::string> build_tree_source_dir();
+
+// The shared test data of `eval` and `eval-expression` when --data is not
+// given: $TOONFACE_DATA; else, from a build tree, ../shared/data beside the
+// checkout; else "" (no default: the caller asks for --data).
+std::string default_data_dir();
 
 }  // namespace toonface::daemon

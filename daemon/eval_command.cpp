@@ -46,12 +46,6 @@ void fail(const std::string& message) {
   std::fprintf(stderr, "toonface: %s\n", message.c_str());
 }
 
-std::string data_root(const std::string& given) {
-  if (!given.empty()) return given;
-  if (const char* env = std::getenv("TOONFACE_DATA"); env && *env) return env;
-  return (fs::path(TOONFACE_SOURCE_DIR) / ".." / "shared" / "data").lexically_normal().string();
-}
-
 double median(std::vector<double> v) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
@@ -601,7 +595,11 @@ void speed_measure(const std::string& root) {
 }  // namespace
 
 int run_eval(const EvalArgs& args) {
-  const std::string root = data_root(args.data_dir);
+  const std::string root = args.data_dir.empty() ? default_data_dir() : args.data_dir;
+  if (root.empty()) {
+    fail("eval: no data folder (give --data DIR or set TOONFACE_DATA)");
+    return kExitUsage;
+  }
   if (!fs::is_directory(root)) {
     fail(root + ": data folder not found (give --data or set TOONFACE_DATA)");
     return kExitFailure;

@@ -8,7 +8,7 @@
 namespace toonface::daemon {
 
 struct EvalArgs {
-  std::string data_dir;       // ../shared/data; empty: $TOONFACE_DATA or the default
+  std::string data_dir;       // the shared data folder; empty: default_data_dir()
   std::vector<int> measures;  // empty: all of 1..8
   int afw_every = 1;          // use every n-th AFW face (quick runs)
   std::string config_path;    // the [tracker] settings to measure; empty: the defaults

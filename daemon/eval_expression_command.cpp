@@ -68,10 +68,11 @@ Result<StageCosts> stage_costs_ms(const std::string& genki_dir, tracker::FaceTra
 }  // namespace
 
 int run_eval_expression(const EvalExpressionArgs& args) {
-  const std::string data =
-      args.data_dir.empty()
-          ? (fs::path(TOONFACE_SOURCE_DIR) / ".." / "shared" / "data").lexically_normal().string()
-          : args.data_dir;
+  const std::string data = args.data_dir.empty() ? default_data_dir() : args.data_dir;
+  if (data.empty()) {
+    fail("eval-expression: no data folder (give --data DIR or set TOONFACE_DATA)");
+    return kExitUsage;
+  }
   const std::string models = args.models_dir.empty() ? default_models_dir() : args.models_dir;
   const std::string genki = (fs::path(data) / "smile" / "genki4k").string();
   const std::string ck = (fs::path(data) / "expressions" / "ckplus48").string();

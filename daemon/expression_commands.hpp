@@ -18,7 +18,7 @@ int run_train_emotions(const TrainExpressionArgs& args);
 // score's drift with yaw, the expression stage's per-frame cost and the
 // blink detector's result on the webcam clips.
 struct EvalExpressionArgs {
-  std::string data_dir;    // the shared data folder
+  std::string data_dir;    // the shared data folder; empty: default_data_dir()
   std::string models_dir;  // default: default_models_dir()
 };
 int run_eval_expression(const EvalExpressionArgs& args);

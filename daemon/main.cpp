@@ -137,16 +137,19 @@ int main(int argc, char** argv) {
   train_face3d_cmd->add_option("--data", train_face3d.data_dir, "GENKI-4K folder")->required();
   train_face3d_cmd->add_option("--out", train_face3d.out_path, "Model file to write")->required();
 
+  // An installed binary has no checkout to default to (daemon/config.hpp).
+  const char* const kEvalDataHelp =
+      "The shared data folder (default: $TOONFACE_DATA, else ../shared/data beside the "
+      "checkout when run from its build tree)";
   td::EvalExpressionArgs eval_expression;
   auto* eval_expression_cmd = app.add_subcommand(
       "eval-expression", "Print the smile, emotion and blink figures of the committed models");
-  eval_expression_cmd->add_option("--data", eval_expression.data_dir,
-                                  "The shared data folder (default ../shared/data)");
+  eval_expression_cmd->add_option("--data", eval_expression.data_dir, kEvalDataHelp);
   eval_expression_cmd->add_option("--models", eval_expression.models_dir, "Model folder");
 
   td::EvalArgs eval;
   auto* eval_cmd = app.add_subcommand("eval", "Print the tracker's measures with their baselines");
-  eval_cmd->add_option("--data", eval.data_dir, "The shared data folder (default ../shared/data)");
+  eval_cmd->add_option("--data", eval.data_dir, kEvalDataHelp);
   eval_cmd->add_option("--measure,-m", eval.measures, "Only these measures (1..8)")
       ->check(CLI::Range(1, 8));
   eval_cmd->add_option("--config", eval.config_path, "Measure the [tracker] settings of this file");
