@@ -70,6 +70,14 @@ include(GNUInstallDirs)
 install(TARGETS toonface RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/toonface/models
         FILES_MATCHING PATTERN "*.json" PATTERN "*.model" PATTERN "*.md")
-install(FILES config/toonface.toml DESTINATION /etc/toonface)
-install(FILES systemd/toonface.service DESTINATION lib/systemd/system)
+# The config (kept when edited) and the unit, with the install-time prefix's
+# paths: cmake/install-config-and-unit.cmake.
+install(CODE "set(TOONFACE_SOURCE_DIR \"${PROJECT_SOURCE_DIR}\")
+  set(CMAKE_INSTALL_BINDIR \"${CMAKE_INSTALL_BINDIR}\")
+  set(CMAKE_INSTALL_SYSCONFDIR \"${CMAKE_INSTALL_SYSCONFDIR}\")
+  set(CMAKE_INSTALL_DOCDIR \"${CMAKE_INSTALL_DOCDIR}\")")
+install(SCRIPT cmake/install-config-and-unit.cmake)
+# The README and what it refers to, at the same relative paths.
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs FILES_MATCHING PATTERN "*.md")
+install(FILES models/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR}/models)

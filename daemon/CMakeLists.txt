@@ -20,5 +20,9 @@ set_property(SOURCE config.cpp APPEND PROPERTY COMPILE_DEFINITIONS
   TOONFACE_MODELS_FROM_BINDIR="${TOONFACE_MODELS_FROM_BINDIR}"
   TOONFACE_INSTALLED_MODELS_DIR="${CMAKE_INSTALL_FULL_DATADIR}/toonface/models")
 
+# `run`'s config when --config is not given: where `cmake --install` puts it
+# for the configured prefix (cmake/install-config-and-unit.cmake).
+set_property(SOURCE main.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+  TOONFACE_DEFAULT_CONFIG="${CMAKE_INSTALL_FULL_SYSCONFDIR}/toonface/toonface.toml")
 add_executable(toonface main.cpp)
 target_link_libraries(toonface PRIVATE toonface_daemon)

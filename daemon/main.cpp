@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   td::RunArgs run;
   auto* run_cmd = app.add_subcommand("run", "Run the daemon in the foreground (systemd runs this)");
   run_cmd->add_option("--config", run.config_path, "Config file")
-      ->default_val("/etc/toonface/toonface.toml");
+      ->default_val(TOONFACE_DEFAULT_CONFIG);
   run_cmd->add_option("--track-log", run.track_log_path,
                       "Write the tracking JSON of every analysed frame, one line each");
   run_cmd->add_flag("--preview", run.preview,
