@@ -47,6 +47,8 @@ if(TARGET test_pipeline)
 endif()
 toonface_test_folder(integration nlohmann_json::nlohmann_json)
 add_dependencies(test_integration toonface)
+# install_test.cpp runs `cmake --install` of this build into temp folders.
+target_compile_definitions(test_integration PRIVATE TOONFACE_CMAKE_COMMAND="${CMAKE_COMMAND}")
 toonface_test_folder(realtime SERIAL nlohmann_json::nlohmann_json)
 add_dependencies(test_realtime toonface)
 
