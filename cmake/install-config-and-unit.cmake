@@ -14,27 +14,10 @@ function(toonface_full_dir out dir)
   set(${out} "${dir}" PARENT_SCOPE)
 endfunction()
 
-# GNUInstallDirs' rule for the config folder, evaluated against the
-# install-time prefix: /usr's config is in /etc, /opt/NAME's in
-# /etc/opt/NAME, any other prefix's (/usr/local included) in PREFIX/etc.
-function(toonface_full_sysconfdir out dir)
-  if(IS_ABSOLUTE "${dir}")
-    set(full "${dir}")
-  elseif(CMAKE_INSTALL_PREFIX MATCHES "^/(usr/?)?$")
-    set(full "/${dir}")
-  elseif(CMAKE_INSTALL_PREFIX MATCHES "^/opt/(.*)$")
-    set(full "/${dir}/opt/${CMAKE_MATCH_1}")
-  else()
-    set(full "${CMAKE_INSTALL_PREFIX}/${dir}")
-  endif()
-  cmake_path(SET full NORMALIZE "${full}")
-  set(${out} "${full}" PARENT_SCOPE)
-endfunction()
-
 toonface_full_dir(TOONFACE_FULL_BINDIR "${CMAKE_INSTALL_BINDIR}")
 toonface_full_dir(TOONFACE_FULL_DOCDIR "${CMAKE_INSTALL_DOCDIR}")
-toonface_full_sysconfdir(sysconfdir "${CMAKE_INSTALL_SYSCONFDIR}")
-set(config_dir "${sysconfdir}/toonface")
+include("${TOONFACE_SOURCE_DIR}/cmake/config-dir.cmake")
+toonface_config_dir(config_dir "${CMAKE_INSTALL_PREFIX}" "${CMAKE_INSTALL_SYSCONFDIR}")
 set(TOONFACE_CONFIG_FILE "${config_dir}/toonface.toml")
 
 # The config is the user's once installed: an edited file is kept, as a

@@ -21,8 +21,10 @@ set_property(SOURCE config.cpp APPEND PROPERTY COMPILE_DEFINITIONS
   TOONFACE_INSTALLED_MODELS_DIR="${CMAKE_INSTALL_FULL_DATADIR}/toonface/models")
 
 # `run`'s config when --config is not given: where `cmake --install` puts it
-# for the configured prefix (cmake/install-config-and-unit.cmake).
+# for the configured prefix.
+include(${PROJECT_SOURCE_DIR}/cmake/config-dir.cmake)
+toonface_config_dir(TOONFACE_CONFIG_DIR "${CMAKE_INSTALL_PREFIX}" "${CMAKE_INSTALL_SYSCONFDIR}")
 set_property(SOURCE main.cpp APPEND PROPERTY COMPILE_DEFINITIONS
-  TOONFACE_DEFAULT_CONFIG="${CMAKE_INSTALL_FULL_SYSCONFDIR}/toonface/toonface.toml")
+  TOONFACE_DEFAULT_CONFIG="${TOONFACE_CONFIG_DIR}/toonface.toml")
 add_executable(toonface main.cpp)
 target_link_libraries(toonface PRIVATE toonface_daemon)

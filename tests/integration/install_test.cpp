@@ -85,14 +85,14 @@ TEST(Install, KeepsAnEditedConfig) {
   ASSERT_EQ(install(dir, "/usr", root).exit_code, 0);
   const std::string config = root + "/etc/toonface/toonface.toml";
   const std::string shipped = read_file(source_dir() / "config" / "toonface.toml");
-  ASSERT_EQ(read_file(config), shipped);
+  ASSERT_TRUE(read_file(config) == shipped) << config << " is not config/toonface.toml";
 
   const std::string edited = shipped + "# edited by the user\n";
   std::ofstream(config, std::ios::trunc) << edited;
   const auto again = install(dir, "/usr", root);
   ASSERT_EQ(again.exit_code, 0) << again.out << again.err;
-  EXPECT_EQ(read_file(config), edited);
-  EXPECT_EQ(read_file(config + ".default"), shipped);
+  EXPECT_TRUE(read_file(config) == edited) << "the edited " << config << " was overwritten";
+  EXPECT_TRUE(read_file(config + ".default") == shipped) << config << ".default: not the default";
   EXPECT_NE(again.out.find("Kept: " + config), std::string::npos) << again.out;
 
   // A config never edited (equal to the previous default) takes the new one.
@@ -100,22 +100,27 @@ TEST(Install, KeepsAnEditedConfig) {
   std::ofstream(config, std::ios::trunc) << old_default;
   std::ofstream(config + ".default", std::ios::trunc) << old_default;
   ASSERT_EQ(install(dir, "/usr", root).exit_code, 0);
-  EXPECT_EQ(read_file(config), shipped);
-  EXPECT_EQ(read_file(config + ".default"), shipped);
+  EXPECT_TRUE(read_file(config) == shipped) << "the unedited " << config << " was not updated";
+  EXPECT_TRUE(read_file(config + ".default") == shipped) << config << ".default: not the default";
 }
 
 // The unit named /usr/local/bin/toonface and /etc/toonface whatever the
-// prefix. /usr's config is in /etc (GNUInstallDirs); any other prefix's in
-// PREFIX/etc, and the unit says so.
+// prefix. The system prefixes keep the config in /etc/toonface
+// (cmake/config-dir.cmake); any other prefix's is in PREFIX/etc, and the unit
+// says so.
 TEST(Install, UnitAndDocsFollowThePrefix) {
   TempDir dir;
-  const std::string root = dir / "root";
-  ASSERT_EQ(install(dir, "/usr", root).exit_code, 0);
-  const std::string usr_unit = read_file(root + "/usr/lib/systemd/system/toonface.service");
-  ASSERT_EQ(unit_value(usr_unit, "ExecStart"),
-            "/usr/bin/toonface run --config /etc/toonface/toonface.toml")
-      << usr_unit;
-  ASSERT_TRUE(fs::exists(root + "/etc/toonface/toonface.toml"));
+  for (const std::string system_prefix : {"/usr", "/usr/local"}) {
+    const std::string root = dir / ("root-" + fs::path(system_prefix).filename().string());
+    ASSERT_EQ(install(dir, system_prefix, root).exit_code, 0);
+    const std::string unit =
+        read_file(root + system_prefix + "/lib/systemd/system/toonface.service");
+    ASSERT_EQ(unit_value(unit, "ExecStart"),
+              system_prefix + "/bin/toonface run --config /etc/toonface/toonface.toml")
+        << unit;
+    ASSERT_TRUE(fs::exists(root + "/etc/toonface/toonface.toml"));
+    ASSERT_TRUE(fs::exists(root + system_prefix + "/bin/toonface"));
+  }
 
   const std::string prefix = dir / "prefix";
   const auto installed = install(dir, prefix);
