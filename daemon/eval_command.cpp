@@ -52,12 +52,6 @@ void fail(const std::string& message) {
   print_error(message);
 }
 
-std::string data_root(const std::string& given) {
-  if (!given.empty()) return given;
-  if (const char* env = std::getenv("TOONFACE_DATA"); env && *env) return env;
-  return (fs::path(TOONFACE_SOURCE_DIR) / ".." / "shared" / "data").lexically_normal().string();
-}
-
 double median(std::vector<double> v) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
@@ -846,7 +840,11 @@ void pose_range_measure(const std::string& root, const std::string& samples_path
 }  // namespace
 
 int run_eval(const EvalArgs& args) {
-  const std::string root = data_root(args.data_dir);
+  const std::string root = args.data_dir.empty() ? default_data_dir() : args.data_dir;
+  if (root.empty()) {
+    fail("eval: no data folder (give --data DIR or set TOONFACE_DATA)");
+    return kExitUsage;
+  }
   if (!fs::is_directory(root)) {
     fail(root + ": data folder not found (give --data or set TOONFACE_DATA)");
     return kExitFailure;
@@ -882,7 +880,10 @@ int run_train_pdm(const TrainPdmArgs& args) {
     return kExitFailure;
   }
   std::string description = "300-W annotations:";
-  for (const auto& d : args.data_dirs) description += " " + fs::path(d).filename().string();
+  // Two appends, not `" " + name`: GCC 12 at -O3 takes the insert into that
+  // temporary for an overlapping memcpy (a false -Wrestrict, GCC bug 105329).
+  for (const auto& d : args.data_dirs)
+    description.append(" ").append(fs::path(d).filename().string());
   description += " (" + std::to_string(shapes->size()) + " shapes, mirrored copies added)";
   auto model = tracker::train_pdm(*shapes, description);
   if (!model.ok()) {

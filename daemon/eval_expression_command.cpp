@@ -115,12 +115,11 @@ std::optional<Error> print_blinks(const std::string& data, const std::string& sm
 }  // namespace
 
 int run_eval_expression(const EvalExpressionArgs& args) {
-  const char* env_data = std::getenv("TOONFACE_DATA");
-  const std::string data =
-      !args.data_dir.empty() ? args.data_dir
-      : env_data != nullptr && *env_data != 0
-          ? std::string(env_data)
-          : (fs::path(TOONFACE_SOURCE_DIR) / ".." / "shared" / "data").lexically_normal().string();
+  const std::string data = args.data_dir.empty() ? default_data_dir() : args.data_dir;
+  if (data.empty()) {
+    fail("eval-expression: no data folder (give --data DIR or set TOONFACE_DATA)");
+    return kExitUsage;
+  }
   if (!fs::is_directory(data))
     return fail(data + ": data folder not found (give --data or set TOONFACE_DATA)");
   const std::string models = args.models_dir.empty() ? default_models_dir() : args.models_dir;

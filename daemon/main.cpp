@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
   td::RunArgs run;
   auto* run_cmd = app.add_subcommand("run", "Run the daemon in the foreground (systemd runs this)");
   run_cmd->add_option("--config", run.config_path, "Config file")
-      ->default_val("/etc/toonface/toonface.toml");
+      ->default_val(TOONFACE_DEFAULT_CONFIG);
   run_cmd->add_option("--track-log", run.track_log_path,
                       "Also write the tracking JSON of every analysed camera frame to this file, "
                       "one line each (default: none)");
@@ -178,20 +178,20 @@ int main(int argc, char** argv) {
   train_face3d_cmd->add_option("--data", train_face3d.data_dir, "GENKI-4K folder")->required();
   train_face3d_cmd->add_option("--out", train_face3d.out_path, "Model file to write")->required();
 
+  // An installed binary has no checkout to default to (daemon/config.hpp).
+  const char* const kEvalDataHelp =
+      "The shared data folder (default: $TOONFACE_DATA, else ../shared/data beside the "
+      "checkout when run from its build tree)";
   td::EvalExpressionArgs eval_expression;
   auto* eval_expression_cmd = app.add_subcommand(
       "eval-expression", "Print the smile, emotion and blink figures of the committed models");
-  eval_expression_cmd->add_option(
-      "--data", eval_expression.data_dir,
-      "The shared data folder (default: $TOONFACE_DATA, else ../shared/data beside the source)");
+  eval_expression_cmd->add_option("--data", eval_expression.data_dir, kEvalDataHelp);
   eval_expression_cmd->add_option("--models", eval_expression.models_dir,
                                   "Model folder (default: $TOONFACE_MODELS, else the shipped one)");
 
   td::EvalArgs eval;
   auto* eval_cmd = app.add_subcommand("eval", "Print the tracker's measures with their baselines");
-  eval_cmd->add_option(
-      "--data", eval.data_dir,
-      "The shared data folder (default: $TOONFACE_DATA, else ../shared/data beside the source)");
+  eval_cmd->add_option("--data", eval.data_dir, kEvalDataHelp);
   eval_cmd
       ->add_option("--measure,-m", eval.measures,
                    "Only these measures (1..10, repeatable; default: all)")
