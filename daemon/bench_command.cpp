@@ -11,6 +11,7 @@
 
 #include "common/pinned_runs.hpp"
 #include "daemon/assemble.hpp"
+#include "daemon/clip_frames.hpp"
 #include "daemon/commands.hpp"
 #include "daemon/io/frame.hpp"
 #include "daemon/io/source.hpp"
@@ -34,22 +35,10 @@ struct SizeCost {
   int tracked = 0, frames = 0;
 };
 Result<std::vector<SizeCost>> cost_by_size(const std::string& clip, const Config& config) {
-  auto source = io::open_file_source(clip, io::FileSourceOptions{});
-  if (!source.ok()) return source.error();
-  const io::SourceInfo info = source.value()->info();
-  io::FramePool pool(2, static_cast<std::size_t>(info.width_px) * info.height_px * 3);
-  std::vector<cv::Mat> bgr_frames;
-  std::vector<std::int64_t> time_us;
-  for (;;) {
-    auto read = source.value()->read(pool);
-    if (!read.ok()) return read.error();
-    if (!read.value()) break;
-    const io::Frame& f = *read.value();
-    bgr_frames.push_back(cv::Mat(f.height_px, f.width_px, CV_8UC3, f.pixels.data(),
-                                 static_cast<std::size_t>(f.stride_bytes))
-                             .clone());
-    time_us.push_back(f.capture_time_us);
-  }
+  auto frames = read_clip(clip, ClipPixels::kGreyAndBgr);
+  if (!frames.ok()) return frames.error();
+  const std::vector<cv::Mat>& bgr_frames = frames->bgr;
+  const std::vector<std::int64_t>& time_us = frames->time_us;
   std::vector<SizeCost> costs;
   for (const cv::Size size : {cv::Size(640, 480), cv::Size(1280, 720), cv::Size(1920, 1080)}) {
     auto face_tracker = tracker::FaceTracker::create(tracker_settings(config.tracker));

@@ -22,10 +22,9 @@
 #include <thread>
 
 #include "daemon/assemble.hpp"
+#include "daemon/clip_frames.hpp"
 #include "daemon/commands.hpp"
 #include "daemon/config.hpp"
-#include "daemon/io/frame.hpp"
-#include "daemon/io/source.hpp"
 #include "daemon/logging.hpp"
 #include "daemon/pose_sources.hpp"
 #include "tracker/detector.hpp"
@@ -131,35 +130,6 @@ const Landmarks* matching(const std::vector<Landmarks>& found, const Landmarks& 
   return best;
 }
 
-struct Frames {
-  std::vector<cv::Mat> gray;
-  std::vector<std::int64_t> time_us;
-  double fps = 0;
-};
-Result<Frames> read_frames(const std::string& path) {
-  auto source = io::open_file_source(path, io::FileSourceOptions{});
-  if (!source.ok()) return source.error();
-  const io::SourceInfo& info = source.value()->info();
-  io::FramePool pool(2, static_cast<std::size_t>(info.width_px) * info.height_px * 3);
-  Frames frames;
-  frames.fps = info.fps;
-  for (;;) {
-    auto read = source.value()->read(pool);
-    if (!read.ok()) return read.error();
-    if (!read.value()) break;
-    const io::Frame& f = *read.value();
-    const cv::Mat bgr(f.height_px, f.width_px, CV_8UC3, f.pixels.data(),
-                      static_cast<std::size_t>(f.stride_bytes));
-    cv::Mat gray;
-    cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
-    frames.gray.push_back(gray);
-    frames.time_us.push_back(f.capture_time_us);
-  }
-  if (frames.fps <= 0 && frames.time_us.size() > 1)
-    frames.fps = 1e6 * (frames.time_us.size() - 1) / (frames.time_us.back() - frames.time_us[0]);
-  return frames;
-}
-
 // The tracker settings under test: the defaults, or --config's [tracker].
 TrackerConfig g_tracker_config = default_config().tracker;
 
@@ -176,7 +146,7 @@ std::unique_ptr<tracker::FaceTracker> make(const tracker::TrackerSettings& s) {
   return std::move(t).value();
 }
 
-std::vector<FaceState> track_all(tracker::FaceTracker& t, const Frames& frames) {
+std::vector<FaceState> track_all(tracker::FaceTracker& t, const ClipFrames& frames) {
   std::vector<FaceState> out;
   for (size_t i = 0; i < frames.gray.size(); ++i)
     out.push_back(t.track(frames.gray[i], frames.time_us[i], i));
@@ -320,7 +290,7 @@ std::vector<std::optional<Landmarks>> shapes_of(const std::vector<FaceState>& st
 
 void stability_measure(const std::string& root) {
   const std::string clip = root + "/video/webcam/default.wmv";
-  auto frames = read_frames(clip);
+  auto frames = read_clip(clip);
   if (!frames.ok()) return fail(frames.error().message);
   auto naive = make_naive();
   auto ours = make(default_settings());
@@ -348,7 +318,7 @@ void stability_measure(const std::string& root) {
 }
 
 void lag_measure(const std::string& root) {
-  auto frames = read_frames(root + "/video/webcam/video14.wmv");
+  auto frames = read_clip(root + "/video/webcam/video14.wmv");
   if (!frames.ok()) return fail(frames.error().message);
   tracker::TrackerSettings unsmoothed = default_settings();
   unsmoothed.rigid_filter.min_cutoff_hz = 0;
@@ -512,7 +482,7 @@ void coverage_measure(const std::string& root) {
     std::fflush(stdout);
   };
   for (const fs::path& clip : clips) {
-    auto frames = read_frames(clip.string());
+    auto frames = read_clip(clip.string());
     if (!frames.ok()) {
       fail(frames.error().message);
       continue;
@@ -537,7 +507,7 @@ void coverage_measure(const std::string& root) {
 // the first frame (frames paced like a camera, the detector in its worker),
 // on each small-face clip made from video14.
 void first_track_measure(const std::string& root) {
-  auto frames = read_frames(root + "/video/webcam/video14.wmv");
+  auto frames = read_clip(root + "/video/webcam/video14.wmv");
   if (!frames.ok()) return fail(frames.error().message);
   tracker::TrackerSettings live = default_settings();
   live.deterministic_acquisition = false;
@@ -581,7 +551,7 @@ namespace {
 
 LossRecovery loss_recovery(const std::string& root, tracker::FaceTracker& t) {
   LossRecovery r;
-  auto frames = read_frames(root + "/video/webcam/video14.wmv");
+  auto frames = read_clip(root + "/video/webcam/video14.wmv");
   if (!frames.ok()) {
     fail(frames.error().message);
     return r;
@@ -618,7 +588,7 @@ void loss_measure(const std::string& root) {
 }
 
 void speed_measure(const std::string& root) {
-  auto frames = read_frames(root + "/video/webcam/video14.wmv");
+  auto frames = read_clip(root + "/video/webcam/video14.wmv");
   if (!frames.ok()) return fail(frames.error().message);
   cpu_set_t previous, one;
   sched_getaffinity(0, sizeof previous, &previous);

@@ -9,11 +9,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "daemon/assemble.hpp"
+#include "daemon/clip_frames.hpp"
 #include "daemon/commands.hpp"
 #include "daemon/config.hpp"
 #include "daemon/expression_commands.hpp"
-#include "daemon/io/frame.hpp"
-#include "daemon/io/source.hpp"
 #include "daemon/logging.hpp"
 #include "tracker/blink_evaluation.hpp"
 #include "tracker/expression_estimator.hpp"
@@ -75,24 +74,10 @@ Result<StageCosts> stage_costs_ms(const std::string& genki_dir, tracker::FaceTra
 // the goals tests/tracker/blink_test.cpp holds it to.
 std::optional<Error> print_blinks(const std::string& data, const std::string& smile_path) {
   for (const tracker::BlinkTruth& truth : tracker::webcam_blink_truth()) {
-    const std::string clip = (fs::path(data) / truth.clip).string();
-    auto source = io::open_file_source(clip, io::FileSourceOptions{});
-    if (!source.ok()) return source.error();
-    const io::SourceInfo& info = source.value()->info();
-    io::FramePool pool(2, static_cast<std::size_t>(info.width_px) * info.height_px * 3);
-    std::vector<cv::Mat> gray;
-    std::vector<std::int64_t> time_us;
-    for (;;) {
-      auto read = source.value()->read(pool);
-      if (!read.ok()) return read.error();
-      if (!read.value()) break;
-      const io::Frame& f = *read.value();
-      const cv::Mat bgr(f.height_px, f.width_px, CV_8UC3, f.pixels.data(),
-                        static_cast<std::size_t>(f.stride_bytes));
-      gray.emplace_back();
-      cv::cvtColor(bgr, gray.back(), cv::COLOR_BGR2GRAY);
-      time_us.push_back(f.capture_time_us);
-    }
+    auto frames = read_clip((fs::path(data) / truth.clip).string());
+    if (!frames.ok()) return frames.error();
+    const std::vector<cv::Mat>& gray = frames->gray;
+    const std::vector<std::int64_t>& time_us = frames->time_us;
     // A fresh track and user per clip, as in a new session.
     auto face_tracker = tracker::FaceTracker::create(tracker_settings(default_config().tracker));
     if (!face_tracker) return face_tracker.error();

@@ -4,8 +4,7 @@
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 
-#include "daemon/io/frame.hpp"
-#include "daemon/io/source.hpp"
+#include "daemon/clip_frames.hpp"
 #include "tracker/genki.hpp"
 
 namespace toonface::daemon {
@@ -71,25 +70,15 @@ Result<std::vector<tracker::PoseSample>> clm_pose_samples(
       auto track = tracker::load_clm_track((ref / (stem + "_pose.txt")).string(),
                                            fs::exists(fp) ? fp.string() : std::string());
       if (!track) return track.error();
-      auto source_file = io::open_file_source(clip.string(), io::FileSourceOptions{});
-      if (!source_file) return source_file.error();
+      auto frames = read_clip(clip.string());
+      if (!frames) return frames.error();
       auto t = tracker::FaceTracker::create(settings);
       if (!t) return t.error();
-      const io::SourceInfo& info = source_file.value()->info();
-      io::FramePool pool(2, static_cast<std::size_t>(info.width_px) * info.height_px * 3);
       std::vector<std::optional<tracker::Landmarks>> ours;
       cv::Size size;
-      for (std::uint64_t n = 0;; ++n) {
-        auto read = source_file.value()->read(pool);
-        if (!read) return read.error();
-        if (!read.value()) break;
-        const io::Frame& f = *read.value();
-        const cv::Mat bgr(f.height_px, f.width_px, CV_8UC3, f.pixels.data(),
-                          static_cast<std::size_t>(f.stride_bytes));
-        cv::Mat gray;
-        cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
-        size = gray.size();
-        const auto state = (*t)->track(gray, f.capture_time_us, n);
+      for (std::size_t n = 0; n < frames->gray.size(); ++n) {
+        size = frames->gray[n].size();
+        const auto state = (*t)->track(frames->gray[n], frames->time_us[n], n);
         ours.push_back(state.tracked ? std::optional(state.face.landmarks) : std::nullopt);
       }
       const std::vector<bool> trusted =

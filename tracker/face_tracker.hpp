@@ -47,9 +47,10 @@ struct TrackerSettings {
   // acquisition looks for, whatever the frame size (tracker/face_search.hpp).
   // Halving it makes a search that finds nothing about 4x as long.
   double min_face_px = 40;
-  // Video: the detector runs in a worker thread. true (replays, tests): the
-  // detection of frame k is used at frame k+1 and track() waits for it if it
-  // is late, so results do not depend on machine speed. false (live camera):
+  // Video: the detector runs in a worker thread. true (replays, tests):
+  // track() waits for the detection of the frame it is given, so results do
+  // not depend on machine speed (the once-a-second check of a track is used
+  // on the frame after the one it looked at, as live). false (live camera):
   // track() never waits; it reports tracked:false until the worker answers.
   bool deterministic_acquisition = true;
   // Shape modes are clamped to +-this many standard deviations.

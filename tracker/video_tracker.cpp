@@ -161,17 +161,27 @@ cv::Rect VideoTracker::box_for_next_fit(const FlowPyramid& pyramid) {
   return moved;
 }
 
-// The detector runs only in the worker: on the frame before (so the frame
-// loop never waits for it live), its boxes framing this frame's fit.
-// The search runs coarse to fine and stops at the first pass with a face,
-// so a big face is found by a cheap pass and a small one still is found.
+// The detector runs only in the worker: live on an earlier frame (so the
+// frame loop never waits for it), its boxes framing this frame's fit. The search runs coarse to
+// fine and stops at the first pass with a face, so a big face is found by a cheap pass and a small
+// one still is found.
 std::optional<VideoTracker::Fit> VideoTracker::acquire(const cv::Mat& gray,
                                                        std::uint64_t frame_sequence) {
   verification_.awaiting = false;  // an answer taken here serves the acquisition
   std::optional<AcquisitionWorker::Answer> answer = take_answer();
   std::optional<Fit> found;
   if (answer) found = acquire_from(gray, *answer);
-  if (!found) submit(gray, passes_for(gray.size()), true, frame_sequence);
+  if (found) return found;
+  submit(gray, passes_for(gray.size()), true, frame_sequence);
+  // A replay waits for this frame's own answer: the face is found on the
+  // frame the detector looked at, as per-frame detection finds it (a face
+  // there from the first frame is tracked from the first frame), and the
+  // result still does not depend on the machine's speed. Live, the answer
+  // is picked up by a later frame.
+  if (settings_.deterministic_acquisition) {
+    answer = take_answer();
+    if (answer) found = acquire_from(gray, *answer);
+  }
   return found;
 }
 
