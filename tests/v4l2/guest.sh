@@ -6,7 +6,9 @@
 #
 # Devices: vivid capture /dev/video0 (input 0 webcam, 2 S-Video), vivid
 # output /dev/video1 (output 0 S-Video); v4l2loopback /dev/video10
-# (exclusive_caps=1) and /dev/video11 (exclusive_caps=0).
+# (exclusive_caps=1) and /dev/video11 (exclusive_caps=0), toonface's
+# virtual camera; v4l2loopback /dev/video12 (exclusive_caps=1), an MJPEG
+# webcam that ffmpeg writes (group mjpeg).
 set -u
 export TMPDIR=/tmp
 cd /tmp || exit 1
@@ -25,6 +27,7 @@ cap=/dev/video0
 out=/dev/video1
 excl=/dev/video10
 shared=/dev/video11
+mjpeg_cam=/dev/video12
 
 # (each line ends with the guest's uptime, for the suite's timing)
 pass() { echo "TFTEST PASS $1 ${*:2} [$(uptime_s) s]"; }
@@ -41,10 +44,12 @@ load_vivid() {
     wait_node "$cap" && wait_node "$out"
 }
 load_loopback() {
-  mp v4l2loopback devices=2 video_nr=10,11 exclusive_caps=1,0 \
-    card_label=toonface-exclusive,toonface-shared max_buffers=4 &&
-    wait_node "$excl" && wait_node "$shared"
+  mp v4l2loopback devices=3 video_nr=10,11,12 exclusive_caps=1,0,1 \
+    card_label=toonface-exclusive,toonface-shared,mjpeg-webcam max_buffers=4 &&
+    wait_node "$excl" && wait_node "$shared" && wait_node "$mjpeg_cam"
 }
+# max_buffers=4, what toonface's capture and v4l2-ctl request: a reader
+# asking fewer than max_buffers is what races a writer in 0.12.7 (README).
 # v4l2loopback offers a capture device (exclusive_caps=1: says it is one at
 # all; both: has a format to negotiate) only once a writer has written its
 # first frame; toonface logs "running" before its first render, so a reader
@@ -181,6 +186,76 @@ test_capture() {
     fail capture.exit "v4l2_guest_tests exited $rc"
     grep -A 6 'Failure' /tmp/capture.out | head -n 60
   fi
+}
+
+# The MJPEG webcam: 1280x720 and 1920x1080 MJPEG, what the webcams people
+# buy deliver (vivid has no MJPEG). run-qemu.sh made, for each size of
+# TF_MJPEG_SIZES, a 10-frame MJPEG clip of video14.wmv (a face; each frame
+# differs from the others) and the clip's frames as ffmpeg decodes them on
+# the host (raw BGR24). Here ffmpeg plays the clip in a loop at its 30 fps
+# (-re) into /dev/video12, JPEG by JPEG (-c:v copy: v4l2loopback's format
+# is MJPG), and toonface's capture (open_v4l2_source, what a v4l2:/dev/videoN
+# input uses) reads it: LoopbackMjpeg in capture_test.cpp checks that MJPEG
+# is negotiated at that size, that each frame it reads (150, or as many as
+# come in 10 s: TF_MJPEG_FRAMES, TF_MJPEG_SECONDS) is one of the clip's
+# (mean absolute difference <= 2 of 255 from the host's decode of the same
+# JPEG, sampled on an 8-pixel grid) in the clip's order, and measures the
+# rate: frames delivered per second from the first to the last, with the
+# writer's rate and the capture thread's CPU time per frame. The rate is
+# judged (>= TF_MJPEG_MIN_FPS) only where the guest has a real CPU
+# (TF_QEMU_ACCEL=kvm: 25 fps, as the suite's other rate checks at 30):
+# under TCG the JPEG decode alone costs 40-70 times its native time
+# (measured 190 ms a 1280x720 frame, 460 ms at 1920x1080, against 3 and
+# 6 ms natively), so no emulated run can show 30 fps and the figure is
+# reported, not judged. ffmpeg is the host's (the guest runs chrooted in
+# the host's root), started afresh for each size: v4l2loopback takes a new
+# format once its last user closed it.
+test_mjpeg() {
+  local size clip ref feeder attr format min_fps=${TF_MJPEG_MIN_FPS:-}
+  if [ -z "$min_fps" ]; then
+    case "${TF_QEMU_ACCEL:-tcg}" in
+      kvm*) min_fps=25 ;;
+      *) min_fps=0 ;;
+    esac
+  fi
+  local judged="rate judged: >= $min_fps fps"
+  [ "$min_fps" = 0 ] && judged="rate reported, not judged (emulated CPU; TF_MJPEG_MIN_FPS judges it)"
+  attr="/sys/class/video4linux/${mjpeg_cam#/dev/}/format"
+  for size in ${TF_MJPEG_SIZES:-1280x720 1920x1080}; do
+    clip="$TF_REFS/mjpeg-$size.mkv"
+    ref="$TF_REFS/mjpeg-$size.bgr"
+    if [ ! -f "$clip" ] || [ ! -f "$ref" ]; then
+      fail "mjpeg.$size" "no clip $clip or reference $ref (run-qemu.sh makes them)"
+      continue
+    fi
+    ffmpeg -nostdin -loglevel error -re -stream_loop -1 -i "$clip" -c:v copy \
+      -f v4l2 "$mjpeg_cam" 2>"/tmp/mjpeg-feed-$size.err" &
+    feeder=$!
+    if ! wait_writer "$mjpeg_cam" 60; then
+      fail "mjpeg.$size" "ffmpeg wrote no frame: $(tail -n 2 "/tmp/mjpeg-feed-$size.err" | tr '\n' ' ')"
+      kill "$feeder" 2>/dev/null
+      wait "$feeder" 2>/dev/null
+      continue
+    fi
+    format=$(cat "$attr" 2>/dev/null)
+    echo "TFTEST INFO mjpeg.$size: $mjpeg_cam is $format"
+    TF_MJPEG_CAPTURE=$mjpeg_cam TF_MJPEG_SIZE=$size TF_MJPEG_REFERENCE=$ref \
+      TF_MJPEG_MIN_FPS=$min_fps TF_MJPEG_FRAMES=${TF_MJPEG_FRAMES:-150} \
+      TF_MJPEG_SECONDS=${TF_MJPEG_SECONDS:-10} timeout 120 \
+      "$guest_tests" --gtest_color=no --gtest_filter='LoopbackMjpeg.*' >"/tmp/mjpeg-$size.out" 2>&1
+    local rc=$?
+    kill "$feeder" 2>/dev/null
+    wait "$feeder" 2>/dev/null
+    local info
+    info=$(sed -n 's/^\[ info \] //p' "/tmp/mjpeg-$size.out" | tr '\n' ' ')
+    if [ $rc -eq 0 ] && grep -q '^\[       OK \] LoopbackMjpeg' "/tmp/mjpeg-$size.out"; then
+      pass "mjpeg.$size" "$info; $judged"
+    else
+      fail "mjpeg.$size" "v4l2_guest_tests exited $rc: ${info:-no rate measured}; $judged"
+      grep -A 6 'Failure' "/tmp/mjpeg-$size.out" | head -n 40
+      tail -n 3 "/tmp/mjpeg-feed-$size.err"
+    fi
+  done
 }
 
 # The avatar toonface shows with no face (vivid's colour bars have none).
@@ -681,6 +756,7 @@ test_speed() {
 echo "TFTEST INFO guest $(uname -r), tests: $TF_TESTS"
 test_rig || exit 1
 want capture && test_capture
+want mjpeg && test_mjpeg
 want vcam && test_vcam
 want consumers && test_consumers
 want loss && test_loss

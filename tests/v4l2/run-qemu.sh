@@ -11,7 +11,8 @@
 #      the virtual-camera matrix; TF_CAPTURE_FILTER (a --gtest_filter) the
 #      capture tests; TF_COMPLIANCE_FORMATS (default "yuyv i420") the
 #      compliance group; TF_FACE_SETTLE_S (default 8) how long the face
-#      group holds each pose before reading;
+#      group holds each pose before reading; TF_MJPEG_SIZES (default
+#      "1280x720 1920x1080") the sizes of the mjpeg group;
 #      TF_V4L2_TIMEOUT_S (default 270) kills a guest that hangs;
 #      TF_V4L2_CACHE (default BUILD_DIR/v4l2-cache) holds the fetched kernel;
 #      TF_QEMU_CPU / TF_QEMU_SMP / TF_QEMU_ACCEL / TF_QEMU_MEM override the
@@ -118,6 +119,27 @@ if [[ " $tests " == *" all "* || " $tests " == *" face "* ]]; then
       "$(tail -n1 "$refs/face-$frame.params" | grep -o '"yaw":[-0-9.]*' | head -n1)"
   done
   mv "$refs/face-poses.txt.new" "$refs/face-poses.txt"
+fi
+
+# The MJPEG camera (guest group "mjpeg"): for each of TF_MJPEG_SIZES, ten
+# frames of video14.wmv (every 6th of its 15 fps, so each differs from the
+# next; the middle 640x360, scaled to the size) as an MJPEG clip at 30 fps
+# (mjpeg-WxH.mkv, yuvj422p as webcams send), which ffmpeg copies JPEG by
+# JPEG into a v4l2loopback device in the guest; and those same JPEGs as
+# ffmpeg decodes them here, raw BGR24 (mjpeg-WxH.bgr), what toonface's
+# capture must deliver.
+rm -f "$refs"/mjpeg-*.mkv "$refs"/mjpeg-*.bgr
+if [[ " $tests " == *" all "* || " $tests " == *" mjpeg "* ]]; then
+  [ -f "$data/video/webcam/video14.wmv" ] ||
+    die "test data missing: $data/video/webcam/video14.wmv (the mjpeg test needs it; set TOONFACE_DATA)"
+  for size in ${TF_MJPEG_SIZES:-1280x720 1920x1080}; do
+    ffmpeg -nostdin -loglevel error -y -i "$data/video/webcam/video14.wmv" \
+      -vf "select=not(mod(n\\,6)),crop=640:360,scale=${size%x*}:${size#*x},setpts=N/30/TB" \
+      -frames:v 10 -r 30 -c:v mjpeg -q:v 3 -pix_fmt yuvj422p "$refs/mjpeg-$size.mkv" ||
+      die "cannot make the $size MJPEG clip"
+    ffmpeg -nostdin -loglevel error -y -i "$refs/mjpeg-$size.mkv" -f rawvideo -pix_fmt bgr24 \
+      "$refs/mjpeg-$size.bgr" || die "cannot decode the $size MJPEG clip"
+  done
 fi
 
 # The initramfs: busybox, /init, and the modules that reach the host root.
