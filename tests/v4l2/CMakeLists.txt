@@ -18,15 +18,22 @@ target_link_libraries(v4l2_frame_check PRIVATE opencv_core opencv_imgproc opencv
 # (ffmpeg and v4l2-ctl) with the compliance checks on that same run
 # (TF_VCAM_COMPLIANCE), consumers and camera loss in YUYV, and the whole
 # path (face). 3m45s on a 2-core machine with the kernel already prepared.
-# The whole matrix (YUYV and I420 at both sizes, 7m17s):
+# Plus the MJPEG webcam (mjpeg: ffmpeg writing MJPEG into v4l2loopback) at
+# 1280x720 only, read for 5 s: format, content and order checked, the rate
+# reported (under TCG toonface captures 1280x720 MJPEG at 6-12 fps and
+# 1920x1080 at 2-4, so the rate is not judged); it adds 25-37 s to the
+# guest (15-20 s of it ffmpeg's first start, which the vcam group paid
+# before), hence the guest's limit of 360 s rather than 300.
+# The whole matrix (YUYV and I420 at both sizes, MJPEG at 1280x720 and
+# 1920x1080, 7m17s before MJPEG):
 #   TF_V4L2_TIMEOUT_S=900 tests/v4l2/run-qemu.sh BUILD_DIR all
 add_test(NAME V4l2.QemuGuest
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run-qemu.sh ${PROJECT_BINARY_DIR}
-                 capture vcam consumers loss face)
+                 capture mjpeg vcam consumers loss face)
 # run-qemu.sh kills a hung guest after TF_V4L2_TIMEOUT_S and reports; the
 # ctest timeout is the backstop (it also covers fetching the kernel and building
 # v4l2loopback on a fresh machine).
 # Labelled "qemu": scripts/test.sh runs it after the other tests (TOONFACE_V4L2_TESTS=0
 # skips it).
 set_tests_properties(V4l2.QemuGuest PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE LABELS qemu
-  ENVIRONMENT "TF_V4L2_TIMEOUT_S=300;TF_CAPTURE_FILTER=Sizes/VividCapture.*:VividCaptureMjpeg.*;TF_VCAM_FORMATS=i420;TF_VCAM_SIZES=640x480;TF_VCAM_COMPLIANCE=1")
+  ENVIRONMENT "TF_V4L2_TIMEOUT_S=360;TF_CAPTURE_FILTER=Sizes/VividCapture.*:VividCaptureMjpeg.*;TF_MJPEG_SIZES=1280x720;TF_MJPEG_SECONDS=5;TF_VCAM_FORMATS=i420;TF_VCAM_SIZES=640x480;TF_VCAM_COMPLIANCE=1")

@@ -204,10 +204,11 @@ test_capture() {
 # writer's rate and the capture thread's CPU time per frame. The rate is
 # judged (>= TF_MJPEG_MIN_FPS) only where the guest has a real CPU
 # (TF_QEMU_ACCEL=kvm: 25 fps, as the suite's other rate checks at 30):
-# under TCG the JPEG decode alone costs 40-70 times its native time
-# (measured 190 ms a 1280x720 frame, 460 ms at 1920x1080, against 3 and
-# 6 ms natively), so no emulated run can show 30 fps and the figure is
-# reported, not judged. ffmpeg is the host's (the guest runs chrooted in
+# under TCG the JPEG decode and conversion cost 30-70 times their native
+# time (measured 88-190 ms of CPU a 1280x720 frame, 250-460 ms at
+# 1920x1080, on a 2-core host busy with other jobs; the decode alone takes
+# 3 and 6 ms natively), so no emulated run can show 30 fps (6-12 and 2-4
+# fps measured) and the figure is reported, not judged. ffmpeg is the host's (the guest runs chrooted in
 # the host's root), started afresh for each size: v4l2loopback takes a new
 # format once its last user closed it.
 test_mjpeg() {
