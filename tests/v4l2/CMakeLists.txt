@@ -25,7 +25,8 @@ target_link_libraries(v4l2_frame_check PRIVATE opencv_core opencv_imgproc opencv
 # guest (15-20 s of it ffmpeg's first start, which the vcam group paid
 # before), hence the guest's limit of 360 s rather than 300.
 # The whole matrix (YUYV and I420 at both sizes, MJPEG at 1280x720 and
-# 1920x1080, 7m17s before MJPEG):
+# 1920x1080, toonface run on the MJPEG camera; 7m17s before MJPEG, which
+# adds about 2 min under TCG):
 #   TF_V4L2_TIMEOUT_S=900 tests/v4l2/run-qemu.sh BUILD_DIR all
 add_test(NAME V4l2.QemuGuest
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run-qemu.sh ${PROJECT_BINARY_DIR}

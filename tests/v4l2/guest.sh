@@ -259,6 +259,65 @@ test_mjpeg() {
   done
 }
 
+# The daemon on the MJPEG webcam (group mjpegrun, in "all", not in CI): ffmpeg
+# feeds the TF_MJPEG_RUN_SIZE (default 1280x720) clip as in test_mjpeg and
+# `toonface run` takes v4l2:/dev/video12 as its camera at 30 fps for
+# TF_MJPEG_RUN_S (default 15) seconds. It must open the camera as MJPEG at
+# that size (its "input:" line) and find the clip's face (tracked > 0% of
+# the frames analysed, with at least 10 captured); the capture rate
+# (captured / the run's seconds) and the output report are printed, not
+# judged: under TCG the decode wants more than both vCPUs at 30 fps in,
+# and the tracker and llvmpipe share them (measured at 1280x720: 27
+# frames captured over a 25 s run, the face tracked on 26% of those
+# analysed, on a host busy with other jobs).
+test_mjpegrun() {
+  local size=${TF_MJPEG_RUN_SIZE:-1280x720} feeder line captured wall tracked
+  local clip="$TF_REFS/mjpeg-$size.mkv"
+  [ -f "$clip" ] || {
+    fail "mjpegrun.$size" "no clip $clip (run-qemu.sh makes it when TF_MJPEG_SIZES has $size)"
+    return
+  }
+  render_reference 640x480
+  ffmpeg -nostdin -loglevel error -re -stream_loop -1 -i "$clip" -c:v copy \
+    -f v4l2 "$mjpeg_cam" 2>/tmp/mjpegrun-feed.err &
+  feeder=$!
+  if ! wait_writer "$mjpeg_cam" 60; then
+    fail "mjpegrun.$size" "ffmpeg wrote no frame: $(tail -n 2 /tmp/mjpegrun-feed.err | tr '\n' ' ')"
+    kill "$feeder" 2>/dev/null
+    wait "$feeder" 2>/dev/null
+    return
+  fi
+  if ! tf_input_size=$size tf_input_fps=30 tf_extra_toml=$'[avatar]\ncalibrate_s = 0.0' \
+    start_toonface mjpegrun "v4l2:$mjpeg_cam" 640x480 yuyv "$excl"; then
+    fail "mjpegrun.$size" "toonface did not start: $(tail -n 3 "$tf_log" | tr '\n' ' ')"
+    kill "$feeder" 2>/dev/null
+    wait "$feeder" 2>/dev/null
+    return
+  fi
+  sleep "${TF_MJPEG_RUN_S:-15}"
+  stop_toonface
+  kill "$feeder" 2>/dev/null
+  wait "$feeder" 2>/dev/null
+  grep -E 'input: |frames: |output: written' "$tf_log" | sed 's/^/  /'
+  if grep -q "input: $mjpeg_cam (.*MJPG $size " "$tf_log"; then
+    pass "mjpegrun.$size.input" "$(grep -o 'input: .*' "$tf_log" | head -n1)"
+  else
+    fail "mjpegrun.$size.input" "not MJPG $size: $(grep -o 'input: .*' "$tf_log" | head -n1)"
+  fi
+  line=$(grep -o 'frames: .*' "$tf_log" | tail -n1)
+  captured=$(echo "$line" | sed -n 's/.*captured \([0-9]*\).*/\1/p')
+  tracked=$(echo "$line" | sed -n 's/.*tracked \([0-9.]*\)%.*/\1/p')
+  wall=$(echo "$line" | sed -n 's/.*; \([0-9.]*\) s$/\1/p')
+  local rate
+  rate=$(awk -v c="${captured:-0}" -v w="${wall:-0}" 'BEGIN {printf "%.1f", (w > 0 ? c / w : 0)}')
+  if [ -n "$captured" ] && [ "$captured" -ge 10 ] && awk -v t="${tracked:-0}" 'BEGIN {exit !(t > 0)}'; then
+    pass "mjpegrun.$size.tracked" "captured $captured over the run's $wall s ($rate fps, its start included; not judged), face tracked on $tracked% of the frames analysed"
+  else
+    fail "mjpegrun.$size.tracked" "${line:-no frame report} (wanted >= 10 captured and the face tracked)"
+  fi
+  echo "TFTEST INFO mjpegrun.$size $(grep -o 'output: written .*' "$tf_log" | tail -n1)"
+}
+
 # The avatar toonface shows with no face (vivid's colour bars have none).
 # run-qemu.sh rendered them on the host (the same binary, at native speed).
 render_reference() { # SIZE -> /tmp/ref-SIZE.png
@@ -758,6 +817,7 @@ echo "TFTEST INFO guest $(uname -r), tests: $TF_TESTS"
 test_rig || exit 1
 want capture && test_capture
 want mjpeg && test_mjpeg
+want mjpegrun && test_mjpegrun
 want vcam && test_vcam
 want consumers && test_consumers
 want loss && test_loss

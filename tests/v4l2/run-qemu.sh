@@ -129,7 +129,7 @@ fi
 # ffmpeg decodes them here, raw BGR24 (mjpeg-WxH.bgr), what toonface's
 # capture must deliver.
 rm -f "$refs"/mjpeg-*.mkv "$refs"/mjpeg-*.bgr
-if [[ " $tests " == *" all "* || " $tests " == *" mjpeg "* ]]; then
+if [[ " $tests " == *" all "* || " $tests " == *" mjpeg "* || " $tests " == *" mjpegrun "* ]]; then
   [ -f "$data/video/webcam/video14.wmv" ] ||
     die "test data missing: $data/video/webcam/video14.wmv (the mjpeg test needs it; set TOONFACE_DATA)"
   for size in ${TF_MJPEG_SIZES:-1280x720 1920x1080}; do
