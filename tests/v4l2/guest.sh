@@ -260,16 +260,18 @@ test_mjpeg() {
 }
 
 # The daemon on the MJPEG webcam (group mjpegrun, in "all", not in CI): ffmpeg
-# feeds the TF_MJPEG_RUN_SIZE (default 1280x720) clip as in test_mjpeg and
-# `toonface run` takes v4l2:/dev/video12 as its camera at 30 fps for
-# TF_MJPEG_RUN_S (default 15) seconds. It must open the camera as MJPEG at
+# feeds the TF_MJPEG_RUN_SIZE (default 1280x720) clip as in test_mjpeg but
+# at 5 fps (-itsscale 6), the camera rate of the other groups, and
+# `toonface run` takes v4l2:/dev/video12 as its camera for TF_MJPEG_RUN_S
+# (default 25) seconds after it logs "running". It must open the camera as MJPEG at
 # that size (its "input:" line) and find the clip's face (tracked > 0% of
 # the frames analysed, with at least 10 captured); the capture rate
 # (captured / the run's seconds) and the output report are printed, not
-# judged: under TCG the decode wants more than both vCPUs at 30 fps in,
-# and the tracker and llvmpipe share them (measured at 1280x720: 27
-# frames captured over a 25 s run, the face tracked on 26% of those
-# analysed, on a host busy with other jobs).
+# judged (measured: 92 frames over a 28 s run, 3.3 fps, the face tracked
+# on 29% of the frames analysed, output 27.7 fps). Fed at 30 fps the
+# decode wanted more than both vCPUs, which the tracker and llvmpipe
+# share: 23-27 frames captured over 25 s, the face tracked on 4-26%, and
+# once a single frame written in 15 s (on a host busy with other jobs).
 test_mjpegrun() {
   local size=${TF_MJPEG_RUN_SIZE:-1280x720} feeder line captured wall tracked
   local clip="$TF_REFS/mjpeg-$size.mkv"
@@ -278,7 +280,7 @@ test_mjpegrun() {
     return
   }
   render_reference 640x480
-  ffmpeg -nostdin -loglevel error -re -stream_loop -1 -i "$clip" -c:v copy \
+  ffmpeg -nostdin -loglevel error -re -stream_loop -1 -itsscale 6 -i "$clip" -c:v copy \
     -f v4l2 "$mjpeg_cam" 2>/tmp/mjpegrun-feed.err &
   feeder=$!
   if ! wait_writer "$mjpeg_cam" 60; then
@@ -287,14 +289,14 @@ test_mjpegrun() {
     wait "$feeder" 2>/dev/null
     return
   fi
-  if ! tf_input_size=$size tf_input_fps=30 tf_extra_toml=$'[avatar]\ncalibrate_s = 0.0' \
+  if ! tf_input_size=$size tf_input_fps=5 tf_extra_toml=$'[avatar]\ncalibrate_s = 0.0' \
     start_toonface mjpegrun "v4l2:$mjpeg_cam" 640x480 yuyv "$excl"; then
     fail "mjpegrun.$size" "toonface did not start: $(tail -n 3 "$tf_log" | tr '\n' ' ')"
     kill "$feeder" 2>/dev/null
     wait "$feeder" 2>/dev/null
     return
   fi
-  sleep "${TF_MJPEG_RUN_S:-15}"
+  sleep "${TF_MJPEG_RUN_S:-25}"
   stop_toonface
   kill "$feeder" 2>/dev/null
   wait "$feeder" 2>/dev/null

@@ -135,7 +135,7 @@ if [[ " $tests " == *" all "* || " $tests " == *" mjpeg "* || " $tests " == *" m
   for size in ${TF_MJPEG_SIZES:-1280x720 1920x1080}; do
     ffmpeg -nostdin -loglevel error -y -i "$data/video/webcam/video14.wmv" \
       -vf "select=not(mod(n\\,6)),crop=640:360,scale=${size%x*}:${size#*x},setpts=N/30/TB" \
-      -frames:v 10 -r 30 -c:v mjpeg -q:v 3 -pix_fmt yuvj422p "$refs/mjpeg-$size.mkv" ||
+      -frames:v 10 -r 30 -an -c:v mjpeg -q:v 3 -pix_fmt yuvj422p "$refs/mjpeg-$size.mkv" ||
       die "cannot make the $size MJPEG clip"
     ffmpeg -nostdin -loglevel error -y -i "$refs/mjpeg-$size.mkv" -f rawvideo -pix_fmt bgr24 \
       "$refs/mjpeg-$size.bgr" || die "cannot decode the $size MJPEG clip"
