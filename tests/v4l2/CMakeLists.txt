@@ -21,11 +21,11 @@ target_link_libraries(v4l2_frame_check PRIVATE opencv_core opencv_imgproc opencv
 # Plus the MJPEG webcam (mjpeg: ffmpeg writing MJPEG into v4l2loopback) at
 # 1280x720 only, read for 5 s: format, content and order checked, the rate
 # reported (under TCG toonface captures 1280x720 MJPEG at 6-12 fps and
-# 1920x1080 at 2-4, so the rate is not judged); it adds 12-23 s to the
+# 1920x1080 at 2-4, so the rate is not judged); it adds 12-27 s to the
 # guest (4-11 s of it ffmpeg's first start, which the vcam group paid
 # before) and under 1 s on the host. The guest's limit is 480 s: on a
 # 2-core host shared with other jobs (load 5-12) the subset ran past 360 s
-# in the face group, not hung, only slow.
+# in the face group, not hung, only slow (7m29s in all, passing, at load 5.5).
 # The whole matrix (YUYV and I420 at both sizes, MJPEG at 1280x720 and
 # 1920x1080, toonface run on the MJPEG camera; 7m17s before MJPEG, which
 # adds about 2 min under TCG):
