@@ -114,7 +114,7 @@ TEST(Interfaces, TrackVideoAndTrackImageTakeTheConfigsPoseEstimator) {
     for (std::size_t i = 0; i < ya.size(); ++i)
       largest = std::max(largest, std::abs(ya[i] - yb[i]));
     EXPECT_GT(largest, 1.0) << command << ": pnp and geometric give the same pose";
-    EXPECT_EQ(b.out, c.out) << command << ": geometric is the default";
+    EXPECT_EQ(a.out, c.out) << command << ": pnp is the default";
   }
 }
 
@@ -297,7 +297,7 @@ TEST(Interfaces, DebugLevelSaysWhatTheTrackerAndOutputsDid) {
   EXPECT_TRUE(
       std::regex_search(r.err, std::regex(R"(debug: face found at frame \d+: box \d+x\d+)")))
       << r.err;
-  EXPECT_TRUE(std::regex_search(r.err, std::regex(R"(debug: tracker: geometric pose)"))) << r.err;
+  EXPECT_TRUE(std::regex_search(r.err, std::regex(R"(debug: tracker: pnp pose, faces from 40 px)"))) << r.err;
   EXPECT_TRUE(
       std::regex_search(r.err, std::regex(R"(debug: output [^\n]*o\.mkv: 640x480 at 30 fps)")))
       << r.err;
