@@ -297,7 +297,8 @@ TEST(Interfaces, DebugLevelSaysWhatTheTrackerAndOutputsDid) {
   EXPECT_TRUE(
       std::regex_search(r.err, std::regex(R"(debug: face found at frame \d+: box \d+x\d+)")))
       << r.err;
-  EXPECT_TRUE(std::regex_search(r.err, std::regex(R"(debug: tracker: pnp pose, faces from 40 px)"))) << r.err;
+  EXPECT_TRUE(std::regex_search(r.err, std::regex(R"(debug: tracker: pnp pose, faces from 40 px)")))
+      << r.err;
   EXPECT_TRUE(
       std::regex_search(r.err, std::regex(R"(debug: output [^\n]*o\.mkv: 640x480 at 30 fps)")))
       << r.err;
