@@ -16,6 +16,8 @@
 #include "daemon/io/frame.hpp"
 #include "daemon/io/source.hpp"
 #include "daemon/logging.hpp"
+#include "tracker/acquisition_worker.hpp"
+#include "tracker/face_search.hpp"
 
 namespace toonface::daemon {
 namespace {
@@ -33,6 +35,7 @@ struct SizeCost {
   cv::Size size;
   StageTimes per_frame;
   int tracked = 0, frames = 0;
+  StageTimes search_nobody;  // the worker's whole search on a frame without a face
 };
 Result<std::vector<SizeCost>> cost_by_size(const std::string& clip, const Config& config) {
   auto frames = read_clip(clip, ClipPixels::kGreyAndBgr);
@@ -43,7 +46,7 @@ Result<std::vector<SizeCost>> cost_by_size(const std::string& clip, const Config
   for (const cv::Size size : {cv::Size(640, 480), cv::Size(1280, 720), cv::Size(1920, 1080)}) {
     auto face_tracker = tracker::FaceTracker::create(tracker_settings(config.tracker));
     if (!face_tracker.ok()) return face_tracker.error();
-    SizeCost cost{size, {}, 0, 0};
+    SizeCost cost{size, {}, 0, 0, {}};
     cv::Mat bgr, gray;
     for (size_t i = 0; i < bgr_frames.size(); ++i) {
       cv::resize(bgr_frames[i], bgr, size, 0, 0, cv::INTER_LINEAR);
@@ -55,6 +58,22 @@ Result<std::vector<SizeCost>> cost_by_size(const std::string& clip, const Config
               .count();
       cost.per_frame.add_ms(ms - (*face_tracker)->last_timing().wait_ms);
       ++cost.frames;
+    }
+    // What min_face_px costs: the search runs every pass while nobody is
+    // found. HOG's cost does not depend on the picture, so smoothed noise
+    // stands for an empty room.
+    cv::Mat nobody(size, CV_8UC1);
+    cv::randu(nobody, 0, 255);
+    cv::GaussianBlur(nobody, nobody, cv::Size(0, 0), 3);
+    tracker::FaceSearch search;
+    const std::vector<tracker::ScanPass> passes =
+        tracker::search_passes(size, config.tracker.min_face_px);
+    for (int run = 0; run < 3; ++run) {
+      const auto start = std::chrono::steady_clock::now();
+      (void)search.run(nobody, passes, true, tracker::AcquisitionWorker::kWeakScore);
+      cost.search_nobody.add_ms(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count());
     }
     costs.push_back(std::move(cost));
   }
@@ -187,8 +206,11 @@ int run_bench(const BenchArgs& args) {
   }
   std::printf("  track thread per frame (grey + track(), the detector's worker not waited for):\n");
   for (const SizeCost& c : by_size.value())
-    std::printf("  %4dx%-4d  median %.2f ms, p99 %.2f ms (tracked %d/%d)\n", c.size.width,
-                c.size.height, c.per_frame.median_ms(), c.per_frame.p99_ms(), c.tracked, c.frames);
+    std::printf(
+        "  %4dx%-4d  median %.2f ms, p99 %.2f ms (tracked %d/%d); the face search with nobody "
+        "there (min_face_px %.0f): %.0f ms, median of 3\n",
+        c.size.width, c.size.height, c.per_frame.median_ms(), c.per_frame.p99_ms(), c.tracked,
+        c.frames, config.tracker.min_face_px, c.search_nobody.median_ms());
   std::printf(
       "  end-to-end: %llu source frames -> %llu output frames in %.2f s: %.1f output fps "
       "(%.1f source fps)\n\n",

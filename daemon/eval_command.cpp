@@ -470,15 +470,21 @@ void coverage_measure(const std::string& root) {
     auto t = make(default_settings());
     if (!t) return;
     int ours = 0, base = 0;
-    for (size_t i = 0; i < gray.size(); ++i) ours += t->track(gray[i], time_us[i], i).tracked;
-    for (const cv::Mat& g : gray) base += plain.finds_face(g);
+    std::string missed;  // frames plain dlib finds a face on and we do not track
+    for (size_t i = 0; i < gray.size(); ++i) {
+      const bool tracked = t->track(gray[i], time_us[i], i).tracked;
+      const bool found = plain.finds_face(gray[i]);
+      ours += tracked, base += found;
+      if (found && !tracked && missed.size() < 40) missed += " " + std::to_string(i);
+    }
     const size_t n = gray.size();
     total += static_cast<long>(n), total_ours += ours, total_plain += base;
     const bool ok = ours >= base && (!made || ours >= 0.95 * static_cast<double>(n));
     below += !ok;
-    std::printf("[6] coverage %-44s ours %5.1f%%  | plain dlib %5.1f%%  CLM success %-6s %s\n",
+    std::printf("[6] coverage %-44s ours %5.1f%%  | plain dlib %5.1f%%  CLM success %-6s %s%s%s\n",
                 name.c_str(), 100.0 * ours / n, 100.0 * base / n, clm.c_str(),
-                ok ? "ok" : (made ? "below goal (>= plain dlib, >= 95%)" : "below plain dlib"));
+                ok ? "ok" : (made ? "below goal (>= plain dlib, >= 95%)" : "below plain dlib"),
+                missed.empty() ? "" : "; frames plain dlib finds and we miss:", missed.c_str());
     std::fflush(stdout);
   };
   for (const fs::path& clip : clips) {

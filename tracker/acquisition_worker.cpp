@@ -1,11 +1,5 @@
 #include "tracker/acquisition_worker.hpp"
 
-#include <sys/resource.h>
-#include <unistd.h>
-
-#include <algorithm>
-#include <cerrno>
-
 #include "common/check.hpp"
 #include "common/stopwatch.hpp"
 
@@ -54,12 +48,6 @@ bool AcquisitionWorker::pending() const {
 }
 
 void AcquisitionWorker::run(std::stop_token stop) {
-  // Linux keeps a nice value per thread, and the search's second thread
-  // inherits it. Failing to lower it only costs the frame loop some time.
-  const int tid = static_cast<int>(gettid());
-  errno = 0;
-  const int nice_now = getpriority(PRIO_PROCESS, static_cast<id_t>(tid));
-  if (errno == 0) setpriority(PRIO_PROCESS, static_cast<id_t>(tid), std::min(19, nice_now + 10));
   while (true) {
     Request request;
     {

@@ -1,7 +1,9 @@
 // Runs the face search off the frame loop: the tracker hands it a frame and
 // the passes to run (tracker/face_search.hpp) and picks the answer up later.
-// Its threads run at a lower priority than the rest of the process, so on a
-// busy machine the frame loop, the renderer and the encoder go first.
+// Its threads run at the process's priority: at a lower one (10 nice levels
+// down), a saturated machine (the emulated V4L2 test guest) starved the
+// once-a-second check of a track, which then stayed stuck after a cut for
+// longer than the 8 s the test allows.
 #pragma once
 
 #include <condition_variable>

@@ -12,8 +12,10 @@ namespace toonface::tracker {
 namespace {
 
 // verify() looks with the passes that see faces down to this share of the
-// followed face's box (a face seen at an octave's edge is still seen).
-constexpr double kVerifyFaceShare = 0.8;
+// followed face's box (a face at an octave's edge is still seen), and no
+// finer: a 185 px face at 720x480 is checked by the half-size pass alone, as
+// before issue 14.
+constexpr double kVerifyFaceShare = 0.9;
 // verify(): a face this many times as wide as the followed one takes over.
 // The person nearest the camera is the user: a small face in the
 // background acquired while the user's was not seen (looking down, at the
