@@ -536,10 +536,9 @@ void first_track_measure(const std::string& root) {
       after_ms.push_back(found_ms.value_or(-1));
     }
     std::printf(
-        "[9] first tracked frame, live, video14 at %-24s %s ms after the first frame "
+        "[9] first tracked frame, live, video14 at %-24s %.0f ms after the first frame "
         "(3 runs: %.0f, %.0f, %.0f)  goal <= 500 ms on 1920x1080\n",
-        made.name.c_str(), std::to_string(static_cast<int>(median(after_ms))).c_str(), after_ms[0],
-        after_ms[1], after_ms[2]);
+        made.name.c_str(), median(after_ms), after_ms[0], after_ms[1], after_ms[2]);
     std::fflush(stdout);
   }
 }

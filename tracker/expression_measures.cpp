@@ -253,7 +253,7 @@ void NeutralCalibration::update(const RawMeasures& m, const HeadPose& pose, bool
   // A provisional rest from the first frames on: the population values can
   // be far from this user's (a blink in the first second must count).
   if (static_cast<int>(window_.size()) < kProvisionalFrames) return;
-  std::vector<double> v;
+  std::vector<double>& v = scratch_;
   auto quantile = [&](double RawMeasures::*field, double q, bool open_eyes_only) {
     v.clear();
     for (const Sample& w : window_)

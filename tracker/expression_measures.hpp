@@ -99,6 +99,7 @@ class NeutralCalibration {
   };
   RawMeasures neutral_ = population_neutral();
   std::deque<Sample> window_;
+  std::vector<double> scratch_;  // update()'s, kept so a frame allocates nothing
 };
 
 // Per-eye blink state with hysteresis on openness relative to neutral:

@@ -9,7 +9,6 @@
 #include <sstream>
 
 #include "common/check.hpp"
-#include "tracker/detector.hpp"
 
 namespace toonface::tracker {
 
@@ -98,15 +97,6 @@ std::vector<MadeClip> small_face_clips(const std::vector<cv::Mat>& gray) {
     clips[2].gray.push_back(big);
   }
   return clips;
-}
-
-struct PlainDlib::Impl {
-  FaceDetector detector;
-};
-PlainDlib::PlainDlib() : impl_(std::make_unique<Impl>()) {}
-PlainDlib::~PlainDlib() = default;
-bool PlainDlib::finds_face(const cv::Mat& gray) {
-  return !impl_->detector.detect(gray, 1).empty();
 }
 
 }  // namespace toonface::tracker

@@ -2,13 +2,13 @@
 // tests so both score the same thing.
 #pragma once
 
-#include <memory>
 #include <opencv2/core/mat.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "common/result.hpp"
+#include "tracker/detector.hpp"
 #include "tracker/face.hpp"
 
 namespace toonface::tracker {
@@ -46,13 +46,10 @@ std::vector<MadeClip> small_face_clips(const std::vector<cv::Mat>& gray);
 // upsampled once, as its own examples run it (the coverage baseline).
 class PlainDlib {
  public:
-  PlainDlib();
-  ~PlainDlib();
-  bool finds_face(const cv::Mat& gray);
+  bool finds_face(const cv::Mat& gray) { return !detector_.detect(gray, 1).empty(); }
 
  private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
+  FaceDetector detector_;
 };
 
 }  // namespace toonface::tracker
