@@ -407,7 +407,9 @@ int run_track_image(const TrackImageArgs& args) {
       continue;
     }
     nlohmann::json faces = nlohmann::json::array();
-    for (const auto& face : face_tracker->find_faces(gray.value(), args.assume_face))
+    for (const auto& face : face_tracker->find_faces(
+             gray.value(), args.assume_face ? tracker::StillFraming::kCropIsTheFace
+                                            : tracker::StillFraming::kFindFaces))
       faces.push_back(face_json(face));
     std::cout << nlohmann::json{{"file", path}, {"faces", std::move(faces)}}.dump() << '\n';
   }

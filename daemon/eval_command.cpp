@@ -37,6 +37,8 @@
 #include "tracker/pose_training.hpp"
 #include "tracker/shape_model.hpp"
 #include "tracker/still_detector.hpp"
+#include "tracker/still_finder.hpp"
+#include "tracker/tight_crops.hpp"
 #include "tracker/track_measures.hpp"
 
 namespace toonface::daemon {
@@ -244,7 +246,8 @@ void still_measures(const std::string& root, int every, const std::string& per_f
         base.push_back(naive->fitter.fit(a.gray, b));
       const Landmarks* mb = matching(base, a.truth);
       std::vector<Landmarks> mine;
-      for (const Face& f : ours->find_faces(a.gray, false)) mine.push_back(f.landmarks);
+      for (const Face& f : ours->find_faces(a.gray, tracker::StillFraming::kFindFaces))
+        mine.push_back(f.landmarks);
       const Landmarks* mo = matching(mine, a.truth);
       if (mb) ++found_base, nme_base.push_back(nme(*mb, a.truth));
       if (mo) {
@@ -277,6 +280,54 @@ void still_measures(const std::string& root, int every, const std::string& per_f
           "[2] NME %-5s: ours after the similarity that best fits it to the truth (shape error "
           "alone) %.2f%%\n",
           set, 100 * mean(nme_ours_shape));
+    std::fflush(stdout);
+  }
+}
+
+// Measure 11: tight crops (issue 14). Each AFW and Menpo face cut to a
+// square of `margin` x its annotation's larger side, shrunk to 64 px and
+// enlarged to 256 px, fitted as the face (kCropIsTheFace: the box searched)
+// and by the detectors where they find it; the baseline is what
+// --assume-face did before, GENKI's fixed framing (kGenkiCrop).
+void tight_crop_measure(const std::string& root, int every) {
+  auto ours = make(default_settings());
+  if (!ours) return;
+  std::vector<Annotated> images;
+  for (const char* set : {"afw", "menpo"}) {
+    auto more = read_annotated(fs::path(root) / "landmarks" / set, every);
+    images.insert(images.end(), more.begin(), more.end());
+  }
+  const auto share_over = [](const std::vector<double>& v, double limit) {
+    return 100.0 * std::count_if(v.begin(), v.end(), [&](double x) { return x > limit; }) /
+           std::max<size_t>(1, v.size());
+  };
+  for (double margin : {1.0, 1.2, 1.4}) {
+    std::vector<double> fixed, searched, detected, searched_on_detected, fixed_on_detected;
+    for (const Annotated& a : images) {
+      const tracker::TightCrop crop = tracker::make_tight_crop(a.gray, a.truth, margin);
+      using tracker::StillFraming;
+      fixed.push_back(
+          nme(ours->find_faces(crop.gray, StillFraming::kGenkiCrop).front().landmarks, crop.truth));
+      searched.push_back(nme(
+          ours->find_faces(crop.gray, StillFraming::kCropIsTheFace).front().landmarks, crop.truth));
+      std::vector<Landmarks> found;
+      for (const Face& f : ours->find_faces(crop.gray, StillFraming::kFindFaces))
+        found.push_back(f.landmarks);
+      if (const Landmarks* m = matching(found, crop.truth)) {
+        detected.push_back(nme(*m, crop.truth));
+        searched_on_detected.push_back(searched.back());
+        fixed_on_detected.push_back(fixed.back());
+      }
+    }
+    std::printf(
+        "[11] tight crops, margin %.1f (%zu AFW+Menpo faces, 64 px enlarged to 256 px), NME "
+        "mean (median, share > 10%%): as the face, box searched %.2f%% (%.2f%%, %.1f%%) | "
+        "baseline GENKI's framing %.2f%% (%.2f%%, %.1f%%); on the %zu the detectors find: "
+        "searched %.2f%%, GENKI's framing %.2f%%, detector's box %.2f%%\n",
+        margin, images.size(), 100 * mean(searched), 100 * median(searched),
+        share_over(searched, 0.1), 100 * mean(fixed), 100 * median(fixed), share_over(fixed, 0.1),
+        detected.size(), 100 * mean(searched_on_detected), 100 * mean(fixed_on_detected),
+        100 * mean(detected));
     std::fflush(stdout);
   }
 }
@@ -845,6 +896,7 @@ int run_eval(const EvalArgs& args) {
   if (on(8)) speed_measure(root);
   if (on(9)) first_track_measure(root);
   if (on(10)) pose_range_measure(root, args.pose_tsv_path);
+  if (on(11)) tight_crop_measure(root, std::max(1, args.afw_every));
   return kExitOk;
 }
 

@@ -54,7 +54,7 @@ Result<StageCosts> stage_costs_ms(const std::string& genki_dir, tracker::FaceTra
     if (gray.empty()) continue;
     cv::Mat work;
     cv::resize(gray, work, cv::Size(256, 256), 0, 0, cv::INTER_CUBIC);
-    const auto faces = face_tracker.find_faces(work, true);
+    const auto faces = face_tracker.find_faces(work, tracker::StillFraming::kGenkiCrop);
     if (faces.empty()) continue;
     const auto start = std::chrono::steady_clock::now();
     const tracker::Expression e =
@@ -117,44 +117,54 @@ int run_eval_expression(const EvalExpressionArgs& args) {
 
   const std::string smile_path = (fs::path(models) / "smile_svm.json").string();
   const std::string emotion_path = (fs::path(models) / "emotion_svm.json").string();
+  const auto on = [&](const char* part) {
+    return args.only.empty() ||
+           std::find(args.only.begin(), args.only.end(), part) != args.only.end();
+  };
   auto smile = tracker::SmileModel::load(smile_path);
   if (!smile) return fail(smile.error().message);
-  auto held_out =
-      tracker::load_genki_samples(genki, **face_tracker, tracker::SplitPart::kHeldOutOnly, 1, true);
+  Result<std::vector<tracker::GenkiSample>> held_out = std::vector<tracker::GenkiSample>{};
+  if (on("smile") || on("tight"))
+    held_out = tracker::load_genki_samples(genki, **face_tracker, tracker::SplitPart::kHeldOutOnly,
+                                           1, true);
   if (!held_out) return fail(held_out.error().message);
-  const tracker::SmileEvaluation se = tracker::evaluate_smile(*smile, *held_out);
-  const tracker::SmileFitInfo& fit = smile->fit();
-  std::printf("smile model %s: %s C=%g gamma=%g, %d support vectors, logistic gain %.3f\n",
-              smile_path.c_str(), fit.kernel.c_str(), fit.c, fit.gamma,
-              smile->support_vector_count(), smile->logistic_gain());
-  std::printf("smile: 5-fold CV accuracy (training part, %d crops) %.4f\n", fit.train_count,
-              fit.cv_accuracy);
-  std::printf(
-      "smile: held-out GENKI-4K (%d crops): accuracy %.4f, ROC AUC %.4f "
-      "(recorded %.4f, %.4f; goal >= 0.90, >= 0.95)\n",
-      se.count, se.accuracy, se.auc, fit.held_out_accuracy, fit.held_out_auc);
-  std::printf("smile: mean score of held-out non-smiling faces by tracker yaw:\n");
-  for (const auto& bin : se.neutral_by_yaw) {
-    std::printf("  yaw [%+4.0f, %+4.0f) deg: %4d faces, mean smile %5.1f\n", bin.low_deg,
-                bin.low_deg + 10, bin.count, bin.mean_score);
+  if (on("smile")) {
+    const tracker::SmileEvaluation se = tracker::evaluate_smile(*smile, *held_out);
+    const tracker::SmileFitInfo& fit = smile->fit();
+    std::printf("smile model %s: %s C=%g gamma=%g, %d support vectors, logistic gain %.3f\n",
+                smile_path.c_str(), fit.kernel.c_str(), fit.c, fit.gamma,
+                smile->support_vector_count(), smile->logistic_gain());
+    std::printf("smile: 5-fold CV accuracy (training part, %d crops) %.4f\n", fit.train_count,
+                fit.cv_accuracy);
+    std::printf(
+        "smile: held-out GENKI-4K (%d crops): accuracy %.4f, ROC AUC %.4f "
+        "(recorded %.4f, %.4f; goal >= 0.90, >= 0.95)\n",
+        se.count, se.accuracy, se.auc, fit.held_out_accuracy, fit.held_out_auc);
+    std::printf("smile: mean score of held-out non-smiling faces by tracker yaw:\n");
+    for (const auto& bin : se.neutral_by_yaw) {
+      std::printf("  yaw [%+4.0f, %+4.0f) deg: %4d faces, mean smile %5.1f\n", bin.low_deg,
+                  bin.low_deg + 10, bin.count, bin.mean_score);
+    }
   }
-
-  auto estimator = tracker::ExpressionEstimator::load(
-      {smile_path, fs::exists(emotion_path) ? emotion_path : std::string()});
-  if (!estimator) return fail(estimator.error().message);
-  auto costs = stage_costs_ms(genki, **face_tracker, *estimator, *smile);
-  if (!costs) return fail(costs.error().message);
-  std::printf(
-      "expression stage per face (features + smile SVM + emotion SVM + measures): "
-      "median %.3f ms over %zu faces\n",
-      median(costs->stage_ms), costs->stage_ms.size());
-  std::printf("smile per face (features + SVM): median %.3f ms (goal < 0.5 ms)\n",
-              median(costs->smile_ms));
+  if (on("costs")) {
+    auto estimator = tracker::ExpressionEstimator::load(
+        {smile_path, fs::exists(emotion_path) ? emotion_path : std::string()});
+    if (!estimator) return fail(estimator.error().message);
+    auto costs = stage_costs_ms(genki, **face_tracker, *estimator, *smile);
+    if (!costs) return fail(costs.error().message);
+    std::printf(
+        "expression stage per face (features + smile SVM + emotion SVM + measures): "
+        "median %.3f ms over %zu faces\n",
+        median(costs->stage_ms), costs->stage_ms.size());
+    std::printf("smile per face (features + SVM): median %.3f ms (goal < 0.5 ms)\n",
+                median(costs->smile_ms));
+  }
   std::fflush(stdout);
-  if (auto failed = print_blinks(data, smile_path)) return fail(failed->message);
+  if (on("blinks"))
+    if (auto failed = print_blinks(data, smile_path)) return fail(failed->message);
   std::fflush(stdout);
 
-  {
+  if (on("rest")) {
     auto rest = tracker::measure_population_rest(genki, **face_tracker);
     if (!rest) return fail(rest.error().message);
     const tracker::RawMeasures& m = rest->medians;
@@ -167,7 +177,7 @@ int run_eval_expression(const EvalExpressionArgs& args) {
         shipped.ear_left, shipped.ear_right, shipped.brow_left, shipped.brow_right,
         shipped.mouth_gap, shipped.mouth_width);
   }
-  {
+  if (on("channels") || on("tight")) {
     // The avatar's channels as a still gives them: the trackers above run
     // without the expression models (the models' own figures).
     tracker::TrackerSettings with_models = settings;
@@ -175,8 +185,9 @@ int run_eval_expression(const EvalExpressionArgs& args) {
     with_models.emotion_model_path = fs::exists(emotion_path) ? emotion_path : std::string();
     auto channel_tracker = tracker::FaceTracker::create(with_models);
     if (!channel_tracker) return fail(channel_tracker.error().message);
-    for (const tracker::CkFit fit :
-         {tracker::CkFit::kDetectorFirst, tracker::CkFit::kCropIsTheFace}) {
+    for (const tracker::CkFit fit : {tracker::CkFit::kDetectorFirst, tracker::CkFit::kCropIsTheFace,
+                                     tracker::CkFit::kGenkiFraming}) {
+      if (!on("channels")) break;
       auto channels = tracker::evaluate_ck_channels(ck, **channel_tracker, fit);
       if (!channels) return fail(channels.error().message);
       const tracker::CkChannelEvaluation& c = *channels;
@@ -186,12 +197,28 @@ int run_eval_expression(const EvalExpressionArgs& args) {
           "from happy, sadness, anger, disgust, contempt (%d) with AUC %.3f (goal >= 0.90); smile "
           "separates happy (%d) from the rest (%d) with AUC %.3f (goal >= 0.95)\n",
           c.pictures, c.fitted_in_detector_box, c.pictures - c.fitted_in_detector_box,
-          fit == tracker::CkFit::kCropIsTheFace ? ", as --assume-face" : "", c.brow_positives,
-          c.brow_negatives, c.brow_surprise_auc, c.smile_positives, c.smile_negatives,
-          c.smile_happy_auc);
+          fit == tracker::CkFit::kCropIsTheFace  ? ", box searched as --assume-face does"
+          : fit == tracker::CkFit::kGenkiFraming ? ", in GENKI's framing (the baseline)"
+                                                 : "",
+          c.brow_positives, c.brow_negatives, c.brow_surprise_auc, c.smile_positives,
+          c.smile_negatives, c.smile_happy_auc);
+    }
+    if (on("tight")) {
+      auto tight = tracker::evaluate_tight_smile(genki, **channel_tracker, *held_out);
+      if (!tight) return fail(tight.error().message);
+      std::printf(
+          "smile on tight crops (held-out GENKI-4K cut to its landmarks, 64 px, %d crops): AUC "
+          "%.3f as the face, box searched | baseline GENKI's framing %.3f; on the %d the "
+          "detectors find: searched %.3f, detector's box %.3f; GENKI's own crops: searched %.3f, "
+          "GENKI's framing %.3f\n",
+          tight->crops, tight->auc_searched, tight->auc_genki_framing, tight->detected,
+          tight->auc_searched_on_detected, tight->auc_detected, tight->auc_genki_crops_searched,
+          tight->auc_genki_crops_framed);
+      std::fflush(stdout);
     }
   }
 
+  if (!on("emotions")) return kExitOk;
   if (!fs::exists(emotion_path)) {
     std::printf("emotions: %s missing, skipped\n", emotion_path.c_str());
     return kExitOk;

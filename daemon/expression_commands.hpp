@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace toonface::daemon {
 
@@ -20,7 +21,11 @@ int run_train_emotions(const TrainExpressionArgs& args);
 struct EvalExpressionArgs {
   std::string data_dir;    // the shared data folder; empty: default_data_dir()
   std::string models_dir;  // default: default_models_dir()
+  // Only these parts (kEvalExpressionParts); empty: all of them.
+  std::vector<std::string> only;
 };
+inline const std::vector<std::string> kEvalExpressionParts = {
+    "smile", "costs", "blinks", "rest", "channels", "tight", "emotions"};
 int run_eval_expression(const EvalExpressionArgs& args);
 
 }  // namespace toonface::daemon

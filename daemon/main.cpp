@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
                    "tracked, exit 1)")
       ->required();
   track_image_cmd->add_flag("--assume-face", track_image.assume_face,
-                            "Use the whole image as the face box (tight crops)");
+                            "The image is one face, cut however tight (its box is searched)");
   track_image_cmd->add_option("--config", track_image.config_path,
                               "Tracker settings ([tracker], [log]) from a config file");
 
@@ -188,18 +188,24 @@ int main(int argc, char** argv) {
   eval_expression_cmd->add_option("--data", eval_expression.data_dir, kEvalDataHelp);
   eval_expression_cmd->add_option("--models", eval_expression.models_dir,
                                   "Model folder (default: $TOONFACE_MODELS, else the shipped one)");
+  eval_expression_cmd
+      ->add_option("--only", eval_expression.only,
+                   "Only these parts (repeatable; default: all): smile, costs, blinks, rest, "
+                   "channels, tight, emotions")
+      ->check(CLI::IsMember(td::kEvalExpressionParts));
 
   td::EvalArgs eval;
   auto* eval_cmd = app.add_subcommand("eval", "Print the tracker's measures with their baselines");
   eval_cmd->add_option("--data", eval.data_dir, kEvalDataHelp);
   eval_cmd
       ->add_option("--measure,-m", eval.measures,
-                   "Only these measures (1..10, repeatable; default: all)")
-      ->check(CLI::Range(1, 10));
+                   "Only these measures (1..11, repeatable; default: all)")
+      ->check(CLI::Range(1, 11));
   eval_cmd->add_option("--config", eval.config_path, "Measure the [tracker] settings of this file");
   eval_cmd
-      ->add_option("--afw-every", eval.afw_every,
-                   "Use every n-th annotated face of AFW and Menpo in measures 1-2 (quick runs)")
+      ->add_option(
+          "--afw-every", eval.afw_every,
+          "Use every n-th annotated face of AFW and Menpo in measures 1, 2, 11 (quick runs)")
       ->check(CLI::Range(1, 337))
       ->capture_default_str();
   eval_cmd->add_option("--per-face", eval.per_face_path,

@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "tracker/genki_files.hpp"
+#include "tracker/tight_crops.hpp"
 #include "tracker/training_progress.hpp"
 
 namespace toonface::tracker {
@@ -188,7 +189,7 @@ Result<std::vector<GenkiSample>> load_genki_samples(const std::string& genki_dir
     const cv::Mat gray = decode_gray(bytes);
     if (gray.empty()) return Error{path + ": cannot decode image"};
     const cv::Mat work = enlarge(gray);
-    const std::vector<Face> faces = tracker.find_faces(work, true);
+    const std::vector<Face> faces = tracker.find_faces(work, StillFraming::kGenkiCrop);
     if (faces.empty()) continue;
     GenkiSample s;
     s.file_number = i;
@@ -202,7 +203,8 @@ Result<std::vector<GenkiSample>> load_genki_samples(const std::string& genki_dir
     if (mirroring == Mirroring::kTrainingPart && !held_out) {
       cv::Mat mirrored;
       cv::flip(work, mirrored, 1);
-      const std::vector<Face> mirrored_faces = tracker.find_faces(mirrored, true);
+      const std::vector<Face> mirrored_faces =
+          tracker.find_faces(mirrored, StillFraming::kGenkiCrop);
       if (!mirrored_faces.empty())
         s.mirrored_features = smile_features(mirrored, mirrored_faces.front().landmarks);
     }
@@ -257,8 +259,8 @@ Result<std::vector<CkSample>> load_ck_samples(const std::string& ck_dir, FaceTra
     const cv::Mat work = enlarge(gray);
     // CK+48 crops are framed tighter than GENKI's, so the detector's own
     // box is tried first.
-    std::vector<Face> faces = tracker.find_faces(work, false);
-    if (faces.empty()) faces = tracker.find_faces(work, true);
+    std::vector<Face> faces = tracker.find_faces(work, StillFraming::kFindFaces);
+    if (faces.empty()) faces = tracker.find_faces(work, StillFraming::kGenkiCrop);
     if (faces.empty()) continue;
     s.features = emotion_features(work, faces.front().landmarks);
     if (s.features.empty()) continue;
@@ -292,9 +294,11 @@ Result<CkChannelEvaluation> evaluate_ck_channels(const std::string& ck_dir, Face
       if (gray.empty()) return Error{files[i].string() + ": cannot decode image"};
       const cv::Mat work = enlarge(gray);
       std::vector<Face> faces;
-      if (fit == CkFit::kDetectorFirst) faces = tracker.find_faces(work, false);
+      if (fit == CkFit::kDetectorFirst) faces = tracker.find_faces(work, StillFraming::kFindFaces);
       const bool detected = !faces.empty();
-      if (!detected) faces = tracker.find_faces(work, true);
+      if (!detected)
+        faces = tracker.find_faces(work, fit == CkFit::kCropIsTheFace ? StillFraming::kCropIsTheFace
+                                                                      : StillFraming::kGenkiCrop);
       if (faces.empty()) continue;
       ++r.pictures;
       r.fitted_in_detector_box += detected;
@@ -316,6 +320,53 @@ Result<CkChannelEvaluation> evaluate_ck_channels(const std::string& ck_dir, Face
   return r;
 }
 
+Result<TightSmileEvaluation> evaluate_tight_smile(const std::string& genki_dir,
+                                                  FaceTracker& tracker,
+                                                  const std::vector<GenkiSample>& samples) {
+  std::vector<double> searched, framed, detected, searched_on_detected, whole_searched,
+      whole_framed;
+  std::vector<int> labels, labels_detected;
+  for (const GenkiSample& s : samples) {
+    char name[32];
+    std::snprintf(name, sizeof name, "file%04d.jpg", s.file_number);
+    const std::string path = (fs::path(genki_dir) / name).string();
+    const cv::Mat gray = cv::imread(path, cv::IMREAD_GRAYSCALE);
+    if (gray.empty()) return Error{path + ": cannot decode image"};
+    const cv::Mat work = enlarge(gray);
+    const std::vector<Face> reference = tracker.find_faces(work, StillFraming::kGenkiCrop);
+    if (reference.empty()) continue;
+    whole_framed.push_back(reference.front().expression.smile_pct);
+    whole_searched.push_back(
+        tracker.find_faces(work, StillFraming::kCropIsTheFace).front().expression.smile_pct);
+    const TightCrop crop = make_tight_crop(work, reference.front().landmarks, 1.0, 64, kWorkSidePx);
+    const auto smile = [&](StillFraming framing) {
+      const std::vector<Face> faces = tracker.find_faces(crop.gray, framing);
+      return faces.empty() ? std::optional<double>() : faces.front().expression.smile_pct;
+    };
+    searched.push_back(*smile(StillFraming::kCropIsTheFace));
+    framed.push_back(*smile(StillFraming::kGenkiCrop));
+    labels.push_back(s.smiling);
+    if (const std::optional<double> d = smile(StillFraming::kFindFaces)) {
+      detected.push_back(*d);
+      searched_on_detected.push_back(searched.back());
+      labels_detected.push_back(s.smiling);
+    }
+  }
+  if (std::count(labels.begin(), labels.end(), 1) == 0 ||
+      std::count(labels.begin(), labels.end(), 0) == 0)
+    return Error{genki_dir + ": too few usable crops to score tight crops"};
+  TightSmileEvaluation r;
+  r.crops = static_cast<int>(labels.size());
+  r.auc_searched = roc_auc(searched, labels);
+  r.auc_genki_framing = roc_auc(framed, labels);
+  r.detected = static_cast<int>(labels_detected.size());
+  r.auc_detected = roc_auc(detected, labels_detected);
+  r.auc_searched_on_detected = roc_auc(searched_on_detected, labels_detected);
+  r.auc_genki_crops_searched = roc_auc(whole_searched, labels);
+  r.auc_genki_crops_framed = roc_auc(whole_framed, labels);
+  return r;
+}
+
 Result<PopulationRest> measure_population_rest(const std::string& genki_dir, FaceTracker& tracker,
                                                int every) {
   Result<std::vector<GenkiLabel>> labels =
@@ -330,7 +381,7 @@ Result<PopulationRest> measure_population_rest(const std::string& genki_dir, Fac
     const cv::Mat gray = cv::imread(file, cv::IMREAD_GRAYSCALE);
     if (gray.empty()) return Error{file + ": cannot decode image"};
     const cv::Mat work = enlarge(gray);
-    const std::vector<Face> faces = tracker.find_faces(work, true);
+    const std::vector<Face> faces = tracker.find_faces(work, StillFraming::kGenkiCrop);
     if (faces.empty() || std::abs(faces.front().pose.yaw_deg) >= 20) continue;
     const RawMeasures m = raw_measures(work, faces.front().landmarks, faces.front().pose);
     if (m.valid) rest.push_back(m);

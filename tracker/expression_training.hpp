@@ -35,7 +35,7 @@ enum class Mirroring { kNone, kTrainingPart };
 
 // Reads genki_dir (fileNNNN.jpg, labels.txt, carryover_duplicates.txt, whose
 // files are dropped), enlarges each 64 px crop to 256 px and fits landmarks
-// with find_faces(assume_face). `every`: use every n-th file only (tests).
+// with find_faces(kGenkiCrop). `every`: use every n-th file only (tests).
 // Shows progress on stderr when `progress`. Errors name the file at fault.
 // kTrainingPart mirroring fits every training crop twice (twice the time).
 Result<std::vector<GenkiSample>> load_genki_samples(const std::string& genki_dir,
@@ -60,12 +60,13 @@ Result<std::vector<CkSample>> load_ck_samples(const std::string& ck_dir, FaceTra
 // the brow channel (the two brows' mean raise) surprise against happy,
 // sadness, anger, disgust and contempt (fear raises the brows too), the
 // smile channel happy against every other class. Each 48 px crop is
-// enlarged to 256 px and fitted in the detector's box, or in the crop taken
-// as the face (find_faces(assume_face)) when no detector finds it.
-// kCropIsTheFace fits every crop as a tight crop (find_faces(assume_face)),
-// as `track-image --assume-face` does: how a crop framed unlike GENKI's fares.
+// enlarged to 256 px and fitted in the detector's box, or
+// in GENKI's framing (StillFraming::kGenkiCrop, as the emotion model's
+// trainer does) when no detector finds it. kCropIsTheFace fits every crop as
+// the face, its box searched, as `track-image --assume-face` does;
+// kGenkiFraming every crop in GENKI's framing (the baseline of the search).
 // `every`: every n-th picture of each class (tests). Errors name the file.
-enum class CkFit { kDetectorFirst, kCropIsTheFace };
+enum class CkFit { kDetectorFirst, kCropIsTheFace, kGenkiFraming };
 struct CkChannelEvaluation {
   int pictures = 0;
   int fitted_in_detector_box = 0;  // the rest: the crop taken as the face
@@ -76,6 +77,26 @@ struct CkChannelEvaluation {
 };
 Result<CkChannelEvaluation> evaluate_ck_channels(const std::string& ck_dir, FaceTracker& tracker,
                                                  CkFit fit = CkFit::kDetectorFirst, int every = 1);
+
+// Issue 14: the smile channel on tight crops. Each of `samples`' GENKI-4K
+// files (enlarged to 256 px) is cut to the bounds of its landmarks as
+// fitted in GENKI's framing (tracker/tight_crops.hpp, margin 1, through
+// 64 px as face data sets store them) and scored three ways: taken as the
+// face with its box searched (StillFraming::kCropIsTheFace, what
+// `track-image --assume-face` does), in GENKI's framing (what it did), and
+// by the detectors where they find it; and GENKI's own crops both ways (the
+// search must not lose what the fixed framing gets right). `tracker` needs
+// the smile model.
+struct TightSmileEvaluation {
+  int crops = 0;
+  double auc_searched = 0, auc_genki_framing = 0;
+  int detected = 0;  // the crops the detectors find a face in
+  double auc_detected = 0, auc_searched_on_detected = 0;
+  double auc_genki_crops_searched = 0, auc_genki_crops_framed = 0;
+};
+Result<TightSmileEvaluation> evaluate_tight_smile(const std::string& genki_dir,
+                                                  FaceTracker& tracker,
+                                                  const std::vector<GenkiSample>& samples);
 
 // The population rest NeutralCalibration::population_neutral() holds (a
 // still, or a new user's first frames): the medians of raw_measures(), brows

@@ -15,8 +15,8 @@ class DlibFaceTracker final : public FaceTracker {
                   const TrackerSettings& settings)
       : stills_(models, std::move(detector), settings), video_(models, settings) {}
 
-  std::vector<Face> find_faces(const cv::Mat& gray, bool assume_face) override {
-    std::vector<Face> faces = stills_.find_faces(gray, assume_face);
+  std::vector<Face> find_faces(const cv::Mat& gray, StillFraming framing) override {
+    std::vector<Face> faces = stills_.find_faces(gray, framing);
     timing_ = stills_.last_timing();
     return faces;
   }

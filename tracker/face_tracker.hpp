@@ -77,6 +77,18 @@ struct TrackTiming {
   double wait_ms = 0;       // deterministic_acquisition: time spent waiting for the worker
 };
 
+// How find_faces() reads a still.
+enum class StillFraming {
+  kFindFaces,  // any photo: every face the detectors find
+  // The image is one face, framed however its maker cut it (tight crops of
+  // face data sets, `track-image --assume-face`): the fitter's box is
+  // searched for (tracker/still_finder.hpp).
+  kCropIsTheFace,
+  // The image is one face framed as GENKI-4K's crops are: one fixed box.
+  // The trainers use it on GENKI (the models were fitted on these fits).
+  kGenkiCrop,
+};
+
 // Not thread-safe: one thread (the track thread, or a CLI command) owns a
 // tracker. Models are loaded once, in create().
 class FaceTracker {
@@ -85,9 +97,9 @@ class FaceTracker {
   static Result<std::unique_ptr<FaceTracker>> create(const TrackerSettings& settings);
   virtual ~FaceTracker() = default;
 
-  // Still images: every face found, largest first. `gray` is CV_8UC1.
-  // assume_face: the whole image is the face box (tight crops like GENKI's).
-  virtual std::vector<Face> find_faces(const cv::Mat& gray, bool assume_face) = 0;
+  // Still images: every face found, largest first (kFindFaces), or the one
+  // face the image is (exactly one). `gray` is CV_8UC1.
+  virtual std::vector<Face> find_faces(const cv::Mat& gray, StillFraming framing) = 0;
 
   // Video: the next frame of a sequence. `gray` is CV_8UC1. Acquires the
   // largest face (detector in a worker thread), then fits each frame from

@@ -49,7 +49,7 @@ Result<std::vector<GenkiFace>> load_genki_faces(const std::string& genki_dir, Fa
     if (gray.empty()) return Error{path + ": cannot decode image"};
     cv::Mat work;
     cv::resize(gray, work, cv::Size(work_size_px, work_size_px), 0, 0, cv::INTER_CUBIC);
-    const std::vector<Face> found = tracker.find_faces(work, true);
+    const std::vector<Face> found = tracker.find_faces(work, StillFraming::kGenkiCrop);
     if (found.empty()) continue;
     faces.push_back({i, found.front().landmarks, labels[static_cast<size_t>(i - 1)],
                      group % held_out_every == 0});

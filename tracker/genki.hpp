@@ -22,7 +22,7 @@ struct GenkiFace {
 // keeps each group of identical files on the side of its first member
 // (held out when that number is a multiple of held_out_every, the split of
 // `train pose`), enlarges each crop to work_size_px and fits the landmarks in
-// the crop-mapped box (find_faces(assume_face)). Blocks for ~10 s.
+// the crop-mapped box (find_faces(kGenkiCrop)). Blocks for ~10 s.
 // Errors name the file or folder.
 Result<std::vector<GenkiFace>> load_genki_faces(const std::string& genki_dir, FaceTracker& tracker,
                                                 int work_size_px = 256, int held_out_every = 5);

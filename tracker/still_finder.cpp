@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "common/check.hpp"
 #include "common/stopwatch.hpp"
@@ -22,7 +23,30 @@ constexpr double kCropBoxTop = 0.164;
 constexpr double kCropBoxWidth = 0.844;
 constexpr double kCropBoxHeight = 0.844;
 
+// A crop taken as the face (kCropIsTheFace) is searched with dlib's HOG
+// detector, padded by this share of its side on every side (repeating its
+// border): the detector's window needs context around a face, so the
+// detectors miss a face that fills the crop (AFW faces cut at their
+// outermost points: 71 of 341 missed), but padded, a window is found in
+// nearly every crop (eval -m 11, docs/tracker.md).
+constexpr double kCropPadShare = 0.25;
+// Weak detections count: the crop is known to hold a face, so the best
+// window of a plausible size and place is the face even below dlib's usual
+// threshold of 0.
+constexpr double kCropDetectThreshold = -0.8;
+// Plausible: a box of 0.45-1.15 of the crop's shorter side whose centre lies
+// within a quarter of that side of the crop's centre (face data sets cut
+// their crops around the face with margins of 0-60%).
+constexpr double kCropBoxMinShare = 0.45, kCropBoxMaxShare = 1.15, kCropCentreShare = 0.25;
+
 }  // namespace
+
+cv::Rect genki_crop_box(const cv::Size& crop) {
+  return {static_cast<int>(std::lround(kCropBoxLeft * crop.width)),
+          static_cast<int>(std::lround(kCropBoxTop * crop.height)),
+          static_cast<int>(std::lround(kCropBoxWidth * crop.width)),
+          static_cast<int>(std::lround(kCropBoxHeight * crop.height))};
+}
 
 StillFaceFinder::StillFaceFinder(std::shared_ptr<const TrackerModels> models,
                                  StillDetector detector, const TrackerSettings& settings)
@@ -30,7 +54,7 @@ StillFaceFinder::StillFaceFinder(std::shared_ptr<const TrackerModels> models,
   TOONFACE_CHECK(models_ != nullptr, "StillFaceFinder needs models");
 }
 
-std::vector<Face> StillFaceFinder::find_faces(const cv::Mat& gray, bool assume_face) {
+std::vector<Face> StillFaceFinder::find_faces(const cv::Mat& gray, StillFraming framing) {
   TOONFACE_CHECK(gray.type() == CV_8UC1, "find_faces needs an 8-bit grey image");
   timing_ = {};
   const auto still_expression = [&](const Face& face) {
@@ -39,13 +63,24 @@ std::vector<Face> StillFaceFinder::find_faces(const cv::Mat& gray, bool assume_f
                : measure_expression(face.landmarks);
   };
   std::vector<Face> faces;
-  if (assume_face) {
-    const cv::Rect box(static_cast<int>(std::lround(kCropBoxLeft * gray.cols)),
-                       static_cast<int>(std::lround(kCropBoxTop * gray.rows)),
-                       static_cast<int>(std::lround(kCropBoxWidth * gray.cols)),
-                       static_cast<int>(std::lround(kCropBoxHeight * gray.rows)));
-    const CheckedFit c =
-        check_fit(*models_, settings_.clamp_sigma, gray, models_->fitter.fit(gray, box));
+  if (framing != StillFraming::kFindFaces) {
+    cv::Rect box = genki_crop_box(gray.size());
+    Landmarks fit;
+    if (framing == StillFraming::kCropIsTheFace) {
+      // Searched and fitted in the padded crop: a face cut at the crop's
+      // edge gets a box past it, where the fitter reads the repeated border.
+      const int pad = static_cast<int>(std::lround(kCropPadShare * std::max(gray.cols, gray.rows)));
+      const cv::Point shift(pad, pad);
+      cv::Mat padded;
+      cv::copyMakeBorder(gray, padded, pad, pad, pad, pad, cv::BORDER_REPLICATE);
+      if (std::optional<cv::Rect> found = search_crop_box(padded, gray.size(), shift))
+        box = *found - shift;
+      fit = fit_both_ways(padded, box + shift);
+      for (cv::Point2f& p : fit.points_px) p -= cv::Point2f(shift);
+    } else {
+      fit = timed_fit(gray, box);
+    }
+    const CheckedFit c = check_fit(*models_, settings_.clamp_sigma, gray, fit);
     faces.push_back(make_face(gray, box, plausible_shape(*models_, c)));
     faces.back().confidence = c.confidence;
     faces.back().expression = still_expression(faces.back());
@@ -75,6 +110,26 @@ std::vector<Face> StillFaceFinder::find_faces(const cv::Mat& gray, bool assume_f
     return landmark_bounds(a.landmarks).area() > landmark_bounds(b.landmarks).area();
   });
   return faces;
+}
+
+// The best-scoring HOG window of a plausible size and place, in `padded`'s
+// pixels: `crop` placed at `offset` in it. None: keep GENKI's framing.
+std::optional<cv::Rect> StillFaceFinder::search_crop_box(const cv::Mat& padded,
+                                                         const cv::Size& crop,
+                                                         const cv::Point& offset) {
+  const double side = std::min(crop.width, crop.height);
+  const cv::Point2d centre(offset.x + crop.width / 2.0, offset.y + crop.height / 2.0);
+  std::optional<cv::Rect> best;
+  double best_score = 0;
+  for (const FaceDetector::Scored& d :
+       crop_detector_.detect_scored(padded, 0, kCropDetectThreshold)) {
+    const cv::Rect& b = d.box;
+    const double dx = b.x + b.width / 2.0 - centre.x, dy = b.y + b.height / 2.0 - centre.y;
+    if (b.width < kCropBoxMinShare * side || b.width > kCropBoxMaxShare * side) continue;
+    if (std::abs(dx) > kCropCentreShare * side || std::abs(dy) > kCropCentreShare * side) continue;
+    if (!best || d.score > best_score) best = b, best_score = d.score;
+  }
+  return best;
 }
 
 Landmarks StillFaceFinder::timed_fit(const cv::Mat& gray, const cv::Rect& box) {

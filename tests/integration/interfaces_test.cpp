@@ -227,11 +227,14 @@ TEST(Interfaces, EvalExpressionHonoursToonfaceData) {
 }
 
 // It promised blink figures and printed none: one line per listed clip,
-// scored as tests/tracker/blink_test.cpp scores them.
+// scored as tests/tracker/blink_test.cpp scores them (`--only blinks`: the
+// whole command takes minutes, and prints nothing else then).
 TEST(Interfaces, EvalExpressionPrintsTheBlinkFigures) {
   TempDir dir;
-  const auto r = run(toonface_exe() + " eval-expression", dir.path());
+  const auto r = run(toonface_exe() + " eval-expression --only blinks", dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.find("smile"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("channels"), std::string::npos) << r.out;
   for (const char* clip :
        {"video14.wmv \\(171 frames\\): \\d of 2", "default.wmv \\(288 frames\\): \\d of 6"})
     EXPECT_TRUE(

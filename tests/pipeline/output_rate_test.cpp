@@ -261,7 +261,9 @@ class EndlessSource : public io::FrameSource {
 
 class NoFaceTracker : public tracker::FaceTracker {
  public:
-  std::vector<tracker::Face> find_faces(const cv::Mat&, bool) override { return {}; }
+  std::vector<tracker::Face> find_faces(const cv::Mat&, tracker::StillFraming) override {
+    return {};
+  }
   tracker::FaceState track(const cv::Mat&, std::int64_t t_us, std::uint64_t seq) override {
     tracker::FaceState state;
     state.capture_time_us = t_us;

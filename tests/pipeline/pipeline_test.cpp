@@ -64,7 +64,9 @@ class FakeTracker : public tracker::FaceTracker {
         lost_to_(lost_to),
         delay_ms_(delay_ms),
         check_pixels_(check_pixels) {}
-  std::vector<tracker::Face> find_faces(const cv::Mat&, bool) override { return {}; }
+  std::vector<tracker::Face> find_faces(const cv::Mat&, tracker::StillFraming) override {
+    return {};
+  }
   tracker::FaceState track(const cv::Mat& gray, std::int64_t t_us, std::uint64_t seq) override {
     if (delay_ms_ > 0) std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms_));
     // The frame reached the tracker intact (the pixels are the source's

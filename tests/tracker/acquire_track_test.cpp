@@ -170,7 +170,8 @@ TEST(AcquireTrack, AfterACutTheTrackMovesToTheFaceWithinASecondAndAHalf) {
   constexpr int kHeld = 45, kSettled = 23;  // 3 s and 1.5 s at 15 fps
   std::uint64_t k = 0;
   for (const int still : {37, 1, 22}) {
-    const std::vector<Face> truth = testing::still_tracker().find_faces(frames[still], false);
+    const std::vector<Face> truth =
+        testing::still_tracker().find_faces(frames[still], StillFraming::kFindFaces);
     ASSERT_EQ(truth.size(), 1u) << "frame " << still;
     const cv::Point2f expected = centre(truth[0].landmarks);
     const double width = truth[0].box_px.width;
@@ -200,7 +201,8 @@ TEST(AcquireTrack, AFieldMixedFrameAtACutDoesNotLeaveTheFitStuck) {
   cv::resize(frames[46], after, cv::Size(720, 480));
   cv::Mat mixed = before.clone();
   for (int y = 1; y < mixed.rows; y += 2) after.row(y).copyTo(mixed.row(y));
-  const std::vector<Face> truth = testing::still_tracker().find_faces(after, false);
+  const std::vector<Face> truth =
+      testing::still_tracker().find_faces(after, StillFraming::kFindFaces);
   ASSERT_EQ(truth.size(), 1u);
   const auto& t = truth[0].landmarks.points_px;
   const double eyes = cv::norm(t[36] - t[45]);
@@ -313,7 +315,8 @@ StillResult score_afw(int every) {
     tc /= static_cast<float>(kLandmarkCount);
     double best = 0.2 * std::max(x1 - x0, y1 - y0);
     const Face* match = nullptr;
-    const std::vector<Face> faces = testing::still_tracker().find_faces(gray, false);
+    const std::vector<Face> faces =
+        testing::still_tracker().find_faces(gray, StillFraming::kFindFaces);
     for (const Face& f : faces) {
       cv::Point2f c(0, 0);
       for (const auto& p : f.landmarks.points_px) c += p;

@@ -37,6 +37,32 @@ TEST(ExpressionChannels, BrowsTellSurpriseAndTheSmileTellsHappyOnCkPlus) {
   EXPECT_GE(r->smile_happy_auc, 0.95);
 }
 
+// A quarter of the held-out GENKI-4K crops (every 4th file) cut tight (to its landmarks, through
+// 64 px): taken as the face with the box searched, the smile scores as it
+// does where a detector finds the face, and far better than in GENKI's
+// framing. eval-expression on all 781: 0.955 searched, 0.810 framed; on the
+// 573 the detectors find 0.982 searched, 0.984 their box; on GENKI's own
+// crops 0.963 searched, 0.958 framed.
+TEST(ExpressionChannels, TightCropsSmileAsDetectedFacesDo) {
+  TOONFACE_REQUIRE_DATA(genki, "smile/genki4k");
+  auto tracker = tracker_with_expression_models();
+  ASSERT_TRUE(tracker);
+  auto held_out = load_genki_samples(genki, *tracker, SplitPart::kHeldOutOnly, 4);
+  ASSERT_TRUE(held_out.ok()) << held_out.error().message;
+  auto r = evaluate_tight_smile(genki, *tracker, *held_out);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  std::printf(
+      "tight GENKI crops: %d, AUC searched %.3f, framed %.3f; detected %d: searched %.3f, "
+      "detector %.3f; GENKI's crops: searched %.3f, framed %.3f\n",
+      r->crops, r->auc_searched, r->auc_genki_framing, r->detected, r->auc_searched_on_detected,
+      r->auc_detected, r->auc_genki_crops_searched, r->auc_genki_crops_framed);
+  EXPECT_GE(r->crops, 140);
+  EXPECT_GE(r->auc_searched, 0.93);
+  EXPECT_GE(r->auc_searched, r->auc_genki_framing + 0.08);
+  EXPECT_GE(r->auc_searched_on_detected, r->auc_detected - 0.01);
+  EXPECT_GE(r->auc_genki_crops_searched, r->auc_genki_crops_framed - 0.01);
+}
+
 // A still, and a new user's first frames, are measured against these.
 TEST(ExpressionChannels, ThePopulationRestInTheCodeIsWhatGenkiMeasures) {
   TOONFACE_REQUIRE_DATA(genki, "smile/genki4k");

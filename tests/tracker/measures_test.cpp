@@ -151,7 +151,8 @@ TEST(AssumeFace, TightCropGivesOneFaceWithLandmarksInside) {
   cv::Mat gray = cv::imread(path, cv::IMREAD_GRAYSCALE), big;
   ASSERT_FALSE(gray.empty());
   cv::resize(gray, big, cv::Size(256, 256));
-  const std::vector<Face> faces = testing::still_tracker().find_faces(big, true);
+  const std::vector<Face> faces =
+      testing::still_tracker().find_faces(big, StillFraming::kGenkiCrop);
   ASSERT_EQ(faces.size(), 1u);
   int inside = 0;
   for (const auto& p : faces[0].landmarks.points_px) inside += cv::Rect(0, 0, 256, 256).contains(p);
