@@ -17,6 +17,7 @@
 
 #include "common/check.hpp"
 #include "daemon/io/av_util.hpp"
+#include "daemon/io/capture_format.hpp"
 #include "daemon/io/source.hpp"
 #include "daemon/io/v4l2_util.hpp"
 
@@ -138,7 +139,7 @@ class V4l2Source final : public FrameSource {
     fd_ = -1;
   }
 
-  bool offers(std::uint32_t fourcc) const {
+  bool offers_format(std::uint32_t fourcc) const {
     v4l2_fmtdesc desc{};
     desc.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
     for (desc.index = 0; xioctl(fd_, VIDIOC_ENUM_FMT, &desc) == 0; ++desc.index) {
@@ -147,21 +148,50 @@ class V4l2Source final : public FrameSource {
     return false;
   }
 
+  // The highest rate the driver lists for a format at a size; 0 when it
+  // lists none (VIDIOC_ENUM_FRAMEINTERVALS is optional).
+  double max_fps(std::uint32_t fourcc, int width_px, int height_px) const {
+    v4l2_frmivalenum ival{};
+    ival.pixel_format = fourcc;
+    ival.width = static_cast<std::uint32_t>(width_px);
+    ival.height = static_cast<std::uint32_t>(height_px);
+    double best = 0;
+    for (ival.index = 0; xioctl(fd_, VIDIOC_ENUM_FRAMEINTERVALS, &ival) == 0; ++ival.index) {
+      // Discrete: one interval per entry; stepwise and continuous: the
+      // shortest interval is `min`, in the first and only entry.
+      const v4l2_fract f =
+          ival.type == V4L2_FRMIVAL_TYPE_DISCRETE ? ival.discrete : ival.stepwise.min;
+      if (f.numerator > 0) best = std::max(best, static_cast<double>(f.denominator) / f.numerator);
+      if (ival.type != V4L2_FRMIVAL_TYPE_DISCRETE) break;
+    }
+    return best;
+  }
+
   // S_FMT may adjust the size or the format; a format the driver swaps for
   // another is not accepted, a different size is (the frames say their size).
+  // Of YUYV and MJPEG, the one choose_capture_format() picks from what the
+  // driver would give (TRY_FMT) is tried first.
   Status negotiate_format() {
-    std::vector<std::uint32_t> candidates;
+    std::vector<CaptureFormatOffer> offers;
     for (std::uint32_t fourcc : {V4L2_PIX_FMT_YUYV, V4L2_PIX_FMT_MJPEG}) {
-      if (offers(fourcc)) candidates.push_back(fourcc);
+      if (!offers_format(fourcc)) continue;
+      CaptureFormatOffer o{fourcc, options_.width_px, options_.height_px, 0};
+      v4l2_format format = requested_format(fourcc);
+      if (xioctl(fd_, VIDIOC_TRY_FMT, &format) == 0 && format.fmt.pix.pixelformat == fourcc) {
+        o.width_px = static_cast<int>(format.fmt.pix.width);
+        o.height_px = static_cast<int>(format.fmt.pix.height);
+      }
+      o.max_fps = max_fps(fourcc, o.width_px, o.height_px);
+      offers.push_back(o);
     }
-    if (candidates.empty()) return fail("offers neither YUYV nor MJPEG");
-    for (std::uint32_t fourcc : candidates) {
-      v4l2_format format{};
-      format.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-      format.fmt.pix.width = static_cast<std::uint32_t>(options_.width_px);
-      format.fmt.pix.height = static_cast<std::uint32_t>(options_.height_px);
-      format.fmt.pix.pixelformat = fourcc;
-      format.fmt.pix.field = V4L2_FIELD_NONE;
+    if (offers.empty()) return fail("offers neither YUYV nor MJPEG");
+    const std::size_t first =
+        choose_capture_format(offers, options_.width_px, options_.height_px, options_.fps);
+    std::rotate(offers.begin(), offers.begin() + static_cast<long>(first),
+                offers.begin() + static_cast<long>(first) + 1);
+    for (const CaptureFormatOffer& o : offers) {
+      const std::uint32_t fourcc = o.fourcc;
+      v4l2_format format = requested_format(fourcc);
       if (xioctl(fd_, VIDIOC_S_FMT, &format) != 0) {
         if (errno == EBUSY) return fail("busy (another program is capturing)");
         continue;
@@ -176,6 +206,16 @@ class V4l2Source final : public FrameSource {
     }
     return fail("cannot set YUYV or MJPEG at " + std::to_string(options_.width_px) + "x" +
                 std::to_string(options_.height_px));
+  }
+
+  v4l2_format requested_format(std::uint32_t fourcc) const {
+    v4l2_format format{};
+    format.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+    format.fmt.pix.width = static_cast<std::uint32_t>(options_.width_px);
+    format.fmt.pix.height = static_cast<std::uint32_t>(options_.height_px);
+    format.fmt.pix.pixelformat = fourcc;
+    format.fmt.pix.field = V4L2_FIELD_NONE;
+    return format;
   }
 
   // The frame interval is a request: drivers round it to what they support,
