@@ -18,6 +18,9 @@ packages=(
   linux-libc-dev v4l-utils
   # tests/v4l2: a real kernel under qemu (vivid, v4l2loopback built at test time)
   qemu-system-x86 busybox-static kmod
+  # the unit: systemd-analyze security (tests/integration/install_test.cpp), and
+  # systemd as PID 1 in the V4L2 guest (its group "service")
+  systemd
   # config, cli, logging, json
   libtomlplusplus-dev libcli11-dev libspdlog-dev nlohmann-json3-dev libsystemd-dev
   # tests and benchmarks

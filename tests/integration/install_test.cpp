@@ -145,5 +145,38 @@ TEST(Install, UnitAndDocsFollowThePrefix) {
   EXPECT_GE(checked, 5);
 }
 
+// The installed unit scored 8.3 EXPOSED in `systemd-analyze security`. Its
+// sandbox must score at most 2.0 and still let the daemon do its job: open
+// the V4L2 nodes (no PrivateDevices=, which hides them), JIT llvmpipe's
+// shaders (no MemoryDenyWriteExecute=). tests/v4l2/guest.sh's group
+// "service" runs it under systemd for real.
+TEST(Install, ServiceIsLockedDown) {
+  TempDir dir;
+  if (run("systemd-analyze --version", dir.path(), "version").exit_code != 0)
+    GTEST_SKIP() << "systemd-analyze not found (Debian package systemd): the unit's score is "
+                    "not checked";
+  const std::string prefix = dir / "prefix";
+  const auto installed = install(dir, prefix);
+  ASSERT_EQ(installed.exit_code, 0) << installed.out << installed.err;
+  const std::string unit_path = prefix + "/lib/systemd/system/toonface.service";
+  const std::string unit = read_file(unit_path);
+
+  const auto analyzed =
+      run("systemd-analyze security --offline=true " + shell_quote(unit_path), dir.path(), "score");
+  ASSERT_EQ(analyzed.exit_code, 0) << analyzed.out << analyzed.err;
+  // Anything on stderr is a key systemd does not know (a typo: the setting
+  // is silently dropped) or a value it cannot parse.
+  EXPECT_EQ(analyzed.err, "") << unit;
+  static const std::regex overall("Overall exposure level for toonface\\.service: ([0-9.]+) ");
+  std::smatch score;
+  ASSERT_TRUE(std::regex_search(analyzed.out, score, overall)) << analyzed.out;
+  EXPECT_LE(std::stod(score[1].str()), 2.0) << analyzed.out;
+
+  EXPECT_EQ(unit_value(unit, "DeviceAllow"), "char-video4linux rw") << unit;
+  EXPECT_EQ(unit_value(unit, "PrivateDevices"), "") << unit;
+  EXPECT_EQ(unit_value(unit, "MemoryDenyWriteExecute"), "") << unit;
+  EXPECT_EQ(unit_value(unit, "UMask"), "0077") << unit;
+}
+
 }  // namespace
 }  // namespace toonface::testing
