@@ -13,7 +13,9 @@
 #      compliance group; TF_FACE_SETTLE_S (default 8) how long the face
 #      group holds each pose before reading; TF_MJPEG_SIZES (default
 #      "1280x720 1920x1080") the sizes of the mjpeg group;
-#      TF_V4L2_TIMEOUT_S (default 270) kills a guest that hangs;
+#      TF_V4L2_SILENCE_S (default 120) kills a guest that hangs (prints
+#      nothing, not even its 20 s heartbeat, for that long), and
+#      TF_V4L2_TIMEOUT_S (default 2400) one that runs longer in all;
 #      TF_V4L2_CACHE (default BUILD_DIR/v4l2-cache) holds the fetched kernel;
 #      TF_QEMU_CPU / TF_QEMU_SMP / TF_QEMU_ACCEL / TF_QEMU_MEM override the
 #      emulated machine; TF_GUEST_ENV (e.g. "LP_NUM_THREADS=1") is set for
@@ -33,11 +35,12 @@ tests="${*:-all}"
 here=$(cd "$(dirname "$0")" && pwd)
 source_dir=$(cd "$here/../.." && pwd -P)
 cache="${TF_V4L2_CACHE:-$build/v4l2-cache}"
-timeout_s="${TF_V4L2_TIMEOUT_S:-270}"
+timeout_s="${TF_V4L2_TIMEOUT_S:-2400}"
+silence_s="${TF_V4L2_SILENCE_S:-120}"
 data="${TOONFACE_DATA:-$source_dir/../shared/data}"
 [ -d "$data" ] && data=$(cd "$data" && pwd -P)
 
-for tool in qemu-system-x86_64 busybox gzip timeout ffmpeg v4l2-ctl v4l2-compliance modprobe; do
+for tool in qemu-system-x86_64 busybox gzip ffmpeg v4l2-ctl v4l2-compliance modprobe; do
   command -v "$tool" >/dev/null || die "$tool not found (run scripts/install-deps.sh)"
 done
 busybox_bin=$(command -v busybox)
@@ -56,7 +59,7 @@ echo "v4l2 rig: kernel $abi, prepared in $(($(date +%s) - start)) s"
 # virtual camera's readers get (rendered here: llvmpipe is slow under TCG).
 refs="$build/v4l2-ref"
 mkdir -p "$refs"
-for size in 640x480 1280x720; do
+for size in 320x240 640x480 1280x720; do
   "$build/daemon/toonface" render --size "$size" --out "$refs/ref-$size.png" >/dev/null 2>&1 ||
     die "toonface render --size $size failed"
 done
@@ -142,16 +145,39 @@ if [[ " $tests " == *" all "* || " $tests " == *" mjpeg "* || " $tests " == *" m
   done
 fi
 
-# The initramfs: busybox, /init, and the modules that reach the host root.
+# The service group (guest.sh test_service): this build installed as
+# `sudo cmake --install build` would, staged here at native speed under
+# service-root/ (the prefix /usr/local, the config in /etc/toonface, the
+# unit in /usr/local/lib/systemd/system); the guest copies it onto its
+# writable root and starts the unit with systemctl.
+rm -rf "$refs/service-root"
+if [[ " $tests " == *" all "* || " $tests " == *" service "* ]]; then
+  env DESTDIR="$refs/service-root" cmake --install "$build" --prefix /usr/local >/dev/null ||
+    die "cmake --install of $build (staged in $refs/service-root) failed"
+  [ -f "$refs/service-root/usr/local/lib/systemd/system/toonface.service" ] ||
+    die "cmake --install made no toonface.service"
+  # As if it had run before: the model caches made above, where the unit's
+  # CacheDirectory= is for a dynamic user (systemd gives them to that user).
+  # Under emulation the first start spent a minute making them.
+  mkdir -p "$refs/service-root/var/cache"
+  mkdir -m 0700 "$refs/service-root/var/cache/private"
+  cp -R "$refs/cache/toonface" "$refs/service-root/var/cache/private/toonface"
+fi
+
+# The initramfs: busybox, /init, and the modules that reach the host root
+# (and overlay: the writable root the service group boots systemd on).
 work=$(mktemp -d "${TMPDIR:-/tmp}/toonface-v4l2.XXXXXX")
-trap 'rm -rf "$work"' EXIT
+qemu=""
+# (a stopped run, e.g. ctest's own timeout, takes its guest with it)
+trap '[ -n "$qemu" ] && kill -KILL "$qemu" 2>/dev/null; rm -rf "$work"' EXIT
+trap 'exit 143' TERM INT
 initrd_root="$work/initramfs"
 mkdir -p "$initrd_root"/{bin,modules}
 cp "$busybox_bin" "$initrd_root/bin/busybox"
 cp "$here/init.sh" "$initrd_root/init"
 chmod +x "$initrd_root/init"
 : >"$initrd_root/modules.list"
-for m in virtio_pci 9pnet_virtio 9p; do
+for m in virtio_pci 9pnet_virtio 9p overlay; do
   modprobe -d "$modules" -S "$abi" --show-depends "$m" | awk '$1 == "insmod" {print $2}'
 done | awk '!seen[$0]++' | while read -r ko; do
   cp "$ko" "$initrd_root/modules/"
@@ -183,21 +209,51 @@ done >>"$initrd_root/tf.env"
 (cd "$initrd_root" && find . | "$busybox_bin" cpio -o -H newc 2>/dev/null | gzip -1) >"$work/initrd.gz"
 
 log="$build/v4l2-guest.log"
-echo "v4l2 rig: booting (timeout ${timeout_s} s, serial log $log)"
+: >"$log"
+echo "v4l2 rig: booting (hung when silent for ${silence_s} s, at most ${timeout_s} s; serial log $log)"
 boot=$(date +%s)
-timeout --kill-after=5 "$timeout_s" qemu-system-x86_64 \
+qemu-system-x86_64 \
   -machine q35 -accel "${TF_QEMU_ACCEL:-tcg,thread=multi}" -cpu "${TF_QEMU_CPU:-max}" \
   -smp "${TF_QEMU_SMP:-2}" -m "${TF_QEMU_MEM:-3072}" \
   -display none -monitor none -serial "file:$log" -net none -no-reboot \
   -kernel "$modules/boot/vmlinuz-$abi" -initrd "$work/initrd.gz" \
   -append "console=ttyS0 panic=-1 loglevel=4 rdinit=/init" \
-  -virtfs "local,path=/,mount_tag=hostroot,security_model=none,readonly=on,multidevs=remap"
+  -virtfs "local,path=/,mount_tag=hostroot,security_model=none,readonly=on,multidevs=remap" &
+qemu=$!
+# The watchdog: the guest beats every 20 s (init.sh) and prints as it goes,
+# so a serial log that stops growing is a hung guest, however busy this
+# host is; TF_V4L2_TIMEOUT_S bounds the whole run.
+killed=""
+last_size=0
+last_growth=$boot
+while kill -0 "$qemu" 2>/dev/null; do
+  sleep 2
+  now=$(date +%s)
+  size=$(stat -c %s "$log" 2>/dev/null || echo 0)
+  if [ "$size" != "$last_size" ]; then
+    last_size=$size
+    last_growth=$now
+  fi
+  if [ $((now - last_growth)) -ge "$silence_s" ]; then
+    killed="hung: nothing on its console for ${silence_s} s"
+  elif [ $((now - boot)) -ge "$timeout_s" ]; then
+    killed="still running after ${timeout_s} s (TF_V4L2_TIMEOUT_S)"
+  fi
+  if [ -n "$killed" ]; then
+    kill -TERM "$qemu" 2>/dev/null
+    sleep 5
+    kill -KILL "$qemu" 2>/dev/null
+    break
+  fi
+done
+wait "$qemu"
 rc=$?
+qemu=""
 elapsed=$(($(date +%s) - boot))
 
-sed -n 's/^.*\(TFTEST .*\)$/\1/p' "$log" | tr -d '\r'
-if [ "$rc" -eq 124 ] || [ "$rc" -eq 137 ]; then
-  echo "v4l2 rig: FAIL: guest killed after ${timeout_s} s (hung); last lines of $log:" >&2
+sed -n 's/^.*\(TFTEST .*\)$/\1/p' "$log" | tr -d '\r' | grep -v '^TFTEST ALIVE'
+if [ -n "$killed" ]; then
+  echo "v4l2 rig: FAIL: guest killed after ${elapsed} s, $killed; last lines of $log:" >&2
   tail -n 30 "$log" >&2
   exit 1
 fi
