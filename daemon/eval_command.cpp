@@ -17,6 +17,7 @@
 #include <numeric>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -27,6 +28,7 @@
 #include "daemon/config.hpp"
 #include "daemon/logging.hpp"
 #include "daemon/pose_sources.hpp"
+#include "daemon/signals.hpp"
 #include "tracker/detector.hpp"
 #include "tracker/face_tracker.hpp"
 #include "tracker/genki.hpp"
@@ -222,12 +224,14 @@ void still_measures(const std::string& root, int every, const std::string& per_f
   auto ours = make(default_settings());
   if (!naive || !ours) return;
   std::ofstream per_face;
+  std::optional<PartialOutput> unfinished;  // removed should a signal end eval meanwhile
   if (!per_face_path.empty()) {
     per_face.open(per_face_path);
     if (!per_face) {
       fail(per_face_path + ": cannot write the per-face CSV");
       return;
     }
+    unfinished.emplace(per_face_path);
     per_face << "set,face,nme_ours,nme_baseline,nme_ours_shape\n";
   }
   const auto cell = [](const Landmarks* m, const Landmarks& truth) {
@@ -785,6 +789,7 @@ void pose_range_measure(const std::string& root, const std::string& samples_path
   if (!samples_path.empty()) {
     std::ofstream dump(samples_path);
     if (!dump) return fail(samples_path + ": cannot write");
+    const PartialOutput unfinished(samples_path);  // should a signal end eval meanwhile
     dump << "source\tclip\tframe\theld_out\twidth\theight\tref_yaw\tref_pitch\tref_roll\tcam_"
             "yaw\tcam_pitch\tcam_roll";
     for (size_t e = 0; e < estimators.size(); ++e)

@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
       "Environment: TOONFACE_MODELS, the model folder (default: the source tree's models/, else "
       "the installed share/toonface/models); TOONFACE_DATA, the shared data folder of eval and "
       "eval-expression (default: ../shared/data beside the source tree). Exit codes: 0 done, 1 a "
-      "runtime failure, 2 a usage or config error.");
+      "runtime failure, 2 a usage or config error, 130/143 stopped by SIGINT/SIGTERM (run: 0).");
   const SizeValidator size_validator;
 
   td::RunArgs run;
@@ -220,29 +220,39 @@ int main(int argc, char** argv) {
   }
 
   if (*run_cmd) return td::run_daemon(run);
-  if (*replay_cmd) {
-    if (const auto size = td::parse_size(replay_size)) {
-      replay.width_px = size->width_px;
-      replay.height_px = size->height_px;
+  // Every other command stops on SIGTERM/SIGINT (daemon/signals.hpp) and
+  // then exits 128 + the signal, after one line saying so.
+  const td::StopOnSignal stop_on_signal;
+  const int code = [&] {
+    if (*replay_cmd) {
+      if (const auto size = td::parse_size(replay_size)) {
+        replay.width_px = size->width_px;
+        replay.height_px = size->height_px;
+      }
+      return td::run_replay(replay);
     }
-    return td::run_replay(replay);
+    if (*track_image_cmd) return td::run_track_image(track_image);
+    if (*track_video_cmd) return td::run_track_video(track_video);
+    if (*render_cmd) {
+      const auto size = td::parse_size(render_size);
+      render.width_px = size->width_px;
+      render.height_px = size->height_px;
+      return td::run_render(render);
+    }
+    if (*bench_cmd) return td::run_bench(bench);
+    if (*train_pose_cmd) return td::run_train_pose(train_pose);
+    if (*train_smile_cmd) return td::run_train_smile(train_smile);
+    if (*train_emotions_cmd) return td::run_train_emotions(train_emotions);
+    if (*eval_expression_cmd) return td::run_eval_expression(eval_expression);
+    if (*train_pdm_cmd) return td::run_train_pdm(train_pdm);
+    if (*train_boxes_cmd) return td::run_train_boxes(train_boxes);
+    if (*train_face3d_cmd) return td::run_train_face3d(train_face3d);
+    if (*eval_cmd) return td::run_eval(eval);
+    return td::kExitUsage;
+  }();
+  if (td::stop_requested()) {
+    td::print_warning("stopped by " + td::stop_signal_name());
+    return td::stop_exit_code();
   }
-  if (*track_image_cmd) return td::run_track_image(track_image);
-  if (*track_video_cmd) return td::run_track_video(track_video);
-  if (*render_cmd) {
-    const auto size = td::parse_size(render_size);
-    render.width_px = size->width_px;
-    render.height_px = size->height_px;
-    return td::run_render(render);
-  }
-  if (*bench_cmd) return td::run_bench(bench);
-  if (*train_pose_cmd) return td::run_train_pose(train_pose);
-  if (*train_smile_cmd) return td::run_train_smile(train_smile);
-  if (*train_emotions_cmd) return td::run_train_emotions(train_emotions);
-  if (*eval_expression_cmd) return td::run_eval_expression(eval_expression);
-  if (*train_pdm_cmd) return td::run_train_pdm(train_pdm);
-  if (*train_boxes_cmd) return td::run_train_boxes(train_boxes);
-  if (*train_face3d_cmd) return td::run_train_face3d(train_face3d);
-  if (*eval_cmd) return td::run_eval(eval);
-  return td::kExitUsage;
+  return code;
 }
