@@ -2,8 +2,11 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgproc.hpp>
@@ -16,6 +19,7 @@
 #include "daemon/io/frame.hpp"
 #include "daemon/io/source.hpp"
 #include "daemon/logging.hpp"
+#include "daemon/signals.hpp"
 #include "tracker/acquisition_worker.hpp"
 #include "tracker/face_search.hpp"
 
@@ -49,6 +53,7 @@ Result<std::vector<SizeCost>> cost_by_size(const std::string& clip, const Config
     SizeCost cost{size, {}, 0, 0, {}};
     cv::Mat bgr, gray;
     for (size_t i = 0; i < bgr_frames.size(); ++i) {
+      if (stop_requested()) return costs;  // the caller stops too
       cv::resize(bgr_frames[i], bgr, size, 0, 0, cv::INTER_LINEAR);
       const auto start = std::chrono::steady_clock::now();
       cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
@@ -80,37 +85,63 @@ Result<std::vector<SizeCost>> cost_by_size(const std::string& clip, const Config
   return costs;
 }
 
+// A private folder for the encode stage's file: mkdtemp's name (never one
+// planted before, never through a symlink), mode 0700.
+Result<fs::path> make_private_dir() {
+  std::error_code ec;
+  const fs::path base = fs::temp_directory_path(ec);
+  if (ec) return Error{"cannot find a temporary folder: " + ec.message()};
+  std::string pattern = (base / "toonface-bench-XXXXXX").string();
+  if (::mkdtemp(pattern.data()) == nullptr)
+    return Error{pattern + ": cannot create the folder: " + std::strerror(errno)};
+  return fs::path(pattern);
+}
+
 }  // namespace
 
 int run_bench(const BenchArgs& args) {
-  if (args.cores == 0) {
-    return run_pinned([&](int cores) {
-      BenchArgs pinned = args;
-      pinned.cores = cores;
-      return run_bench(pinned);
-    });
-  }
-  set_log_level("warn");
-
-  Config config = default_config();
-  config.input.source = args.input;
-  const fs::path dir = args.sink_dir.empty() ? fs::temp_directory_path() /
-                                                   ("toonface-bench-" + std::to_string(getpid()))
-                                             : fs::path(args.sink_dir);
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) {
-    print_error(dir.string() + ": cannot create the folder (" + ec.message() + ")");
-    return kExitFailure;
-  }
-  // Removed on every return, when the bench made it.
+  // The folder made here, removed on every return; with a signal's forced
+  // stop too (signals.hpp).
   struct RemoveMadeDir {
     fs::path dir;
     ~RemoveMadeDir() {
       std::error_code ignored;
       if (!dir.empty()) fs::remove_all(dir, ignored);
     }
-  } remove_made_dir{args.sink_dir.empty() ? dir : fs::path()};
+  } remove_made_dir;
+  BenchArgs with_dir = args;
+  if (args.sink_dir.empty()) {
+    auto made = make_private_dir();
+    if (!made.ok()) {
+      print_error(made.error().message);
+      return kExitFailure;
+    }
+    remove_made_dir.dir = made.value();
+    with_dir.sink_dir = made.value().string();
+  }
+  const PartialOutput unfinished(remove_made_dir.dir);
+  if (args.cores == 0) {
+    // Each core count in a child of its own, pinned; a stop goes on to the
+    // running child, which the signal ends (common/pinned_runs.hpp).
+    const OnStop stop_children([] { stop_pinned_runs(stop_exit_code() - 128); });
+    const int code = run_pinned([&](int cores) {
+      BenchArgs pinned = with_dir;
+      pinned.cores = cores;
+      return run_bench(pinned);
+    });
+    return stop_requested() ? stop_exit_code() : code;
+  }
+  set_log_level("warn");
+
+  Config config = default_config();
+  config.input.source = args.input;
+  const fs::path dir = with_dir.sink_dir;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    print_error(dir.string() + ": cannot create the folder (" + ec.message() + ")");
+    return kExitFailure;
+  }
   config.output.targets = {(dir / "bench.mp4").string()};
   auto validated = validate_config(config, "bench");
   if (!validated.ok()) {
@@ -133,6 +164,8 @@ int run_bench(const BenchArgs& args) {
   cv::Mat gray;
   std::uint64_t frames = 0;
   for (;;) {
+    // A stop ends the bench here; the folder goes with remove_made_dir.
+    if (stop_requested()) return stop_exit_code();
     const auto t0 = std::chrono::steady_clock::now();
     auto read = p.source->read(pool);
     if (!read.ok()) {
@@ -185,7 +218,12 @@ int run_bench(const BenchArgs& args) {
   options.output_fps = config.output.fps;
   options.mapper = mapper_settings(config.avatar);
   PipelineControl control;
-  const PipelineReport report = run_pipeline(std::move(e2e_parts.value()), options, control);
+  PipelineReport report;
+  {
+    const OnStop stop_pipeline([&] { control.stop = true; });
+    report = run_pipeline(std::move(e2e_parts.value()), options, control);
+  }
+  if (stop_requested()) return stop_exit_code();
 
   std::printf("toonface bench: %s (%s)\n", args.input.c_str(), info.description.c_str());
   std::printf("machine: %s, pinned to %d core(s) of %ld; renderer %s\n", cpu_model().c_str(),
@@ -200,6 +238,7 @@ int run_bench(const BenchArgs& args) {
   print_stage("render", render);
   print_stage("encode", encode);
   auto by_size = cost_by_size(args.input, config);
+  if (stop_requested()) return stop_exit_code();
   if (!by_size.ok()) {
     std::fprintf(stderr, "toonface: %s\n", by_size.error().message.c_str());
     return kExitFailure;
