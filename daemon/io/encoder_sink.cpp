@@ -1,12 +1,16 @@
 // H.264 sinks: one libx264 encoder feeding either a file muxer (mp4/mkv) or
 // the RTP muxer (with an SDP file for receivers).
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <optional>
-#include <system_error>
 
 #include "common/check.hpp"
 #include "daemon/io/av_util.hpp"
@@ -35,22 +39,34 @@ using OutputContextPtr = std::unique_ptr<AVFormatContext, OutputContextDeleter>;
 
 enum class Transport { kFile, kRtp };
 
-// Writes through a temporary name so a receiver polling for the SDP never
-// reads half a file.
+// Writes through a temporary file beside it, renamed into place, so a
+// receiver polling for the SDP never reads half a file. The temporary name
+// is mkstemp's (O_CREAT | O_EXCL: a symlink planted under it is never
+// followed), and rename() replaces a symlink at sdp_path itself rather than
+// writing through it. 0644: receivers may run as another user, and the SDP
+// holds nothing secret.
 Status write_sdp(const std::string& sdp_path, const std::string& sdp, const std::string& url) {
-  const std::string temporary = sdp_path + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) return Error{sdp_path + ": cannot write the SDP for " + url};
-    out << sdp;
-    if (!sdp.empty() && sdp.back() != '\n') out << '\n';
-    out.close();
-    if (!out) return Error{sdp_path + ": cannot write the SDP for " + url};
+  auto failed = [&](const std::string& why) {
+    return Error{sdp_path + ": cannot write the SDP for " + url + ": " + why};
+  };
+  std::string temporary = sdp_path + ".XXXXXX";
+  const int fd = ::mkstemp(temporary.data());
+  if (fd < 0) return failed(std::strerror(errno));
+  std::string text = sdp;
+  if (text.empty() || text.back() != '\n') text += '\n';
+  bool ok = ::fchmod(fd, 0644) == 0;
+  for (std::size_t done = 0; ok && done < text.size();) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    ok = n > 0;
+    if (ok) done += static_cast<std::size_t>(n);
   }
-  std::error_code error;
-  std::filesystem::rename(temporary, sdp_path, error);
-  if (error) return Error{sdp_path + ": cannot write the SDP: " + error.message()};
-  return Status::success();
+  const int write_errno = errno;
+  if (::close(fd) != 0) ok = false;
+  if (ok && ::rename(temporary.c_str(), sdp_path.c_str()) == 0) return Status::success();
+  const int error = ok ? errno : write_errno;
+  ::unlink(temporary.c_str());
+  return failed(std::strerror(error));
 }
 
 class EncoderSink final : public FrameSink {
@@ -136,7 +152,11 @@ class EncoderSink final : public FrameSink {
     TOONFACE_CHECK(image.data != nullptr, "null frame");
     if (!open_) return fail("write after close");
 
-    const std::int64_t pts = std::llround(static_cast<double>(pts_us) * options_.fps / 1e6);
+    // The stream starts at the first frame written, whatever its pts_us (a
+    // daemon's new output joins a clock that has run for a while).
+    const std::int64_t slot = std::llround(static_cast<double>(pts_us) * options_.fps / 1e6);
+    if (!first_slot_) first_slot_ = slot;
+    const std::int64_t pts = slot - *first_slot_;
     // Two frames landing in one output slot: the muxer would reject the
     // second (non-increasing timestamps), so it is dropped and counted.
     if (last_pts_ && pts <= *last_pts_) {
@@ -305,6 +325,7 @@ class EncoderSink final : public FrameSink {
   bool open_ = false;
   bool header_written_ = false;
   bool trailer_written_ = false;
+  std::optional<std::int64_t> first_slot_;
   std::optional<std::int64_t> last_pts_;
   std::uint64_t dropped_frames_ = 0;
 };

@@ -43,7 +43,9 @@ class FrameSink {
   virtual ~FrameSink() = default;
 
   // Requires frame.width_px/height_px == the SinkOptions size and format kRgba32.
-  // pts_us is the output clock (frame k at k * 1e6 / fps). Must not block
+  // pts_us is the output clock (frame k at k * 1e6 / fps), rising; an
+  // encoder's stream starts at the first frame written (its pts 0), so a
+  // sink may join a clock already running. Must not block
   // for long: a v4l2 write with no reader, or a slow network, is not an error.
   virtual Status write(const ImageView& frame, std::int64_t pts_us) = 0;
 
@@ -79,7 +81,8 @@ class FrameSink {
 };
 
 // Opens the output. Writes the SDP (kRtp) before returning, so a receiver
-// can start before the first packet. Refuses a v4l2 path that is not a
+// can start before the first packet, through a unique temporary name that
+// never follows a symlink. Refuses a v4l2 path that is not a
 // character device.
 Result<std::unique_ptr<FrameSink>> open_sink(const OutputSpec& spec, const SinkOptions& options);
 

@@ -95,6 +95,37 @@ TEST(RtpSink, SdpIsWrittenOnOpenWithParameterSets) {
   EXPECT_TRUE((*sink)->close().ok());
 }
 
+// Symlinks planted where the SDP goes, at the old fixed temporary name and at
+// the SDP's own: neither is followed, and nothing but the SDP is left.
+TEST(RtpSink, TheSdpIsNeverWrittenThroughAPlantedSymlink) {
+  RtpFixture f;
+  ASSERT_GT(f.port, 0);
+  namespace fs = std::filesystem;
+  const fs::path victim = f.dir.path() / "victim";
+  const fs::path other_victim = f.dir.path() / "other_victim";
+  std::ofstream(victim) << "precious\n";
+  std::ofstream(other_victim) << "precious too\n";
+  fs::create_symlink(victim, f.sdp_path + ".tmp");
+  fs::create_symlink(other_victim, f.sdp_path);
+  SinkOptions options;
+  options.sdp_path = f.sdp_path;
+  auto sink = open_sink(OutputSpec{SinkKind::kRtp, f.url}, options);
+  ASSERT_TRUE(sink.ok()) << sink.error().message;
+  EXPECT_TRUE((*sink)->close().ok());
+  EXPECT_EQ(testing::read_text(victim), "precious\n");
+  EXPECT_EQ(testing::read_text(other_victim), "precious too\n");
+  EXPECT_FALSE(fs::is_symlink(f.sdp_path)) << "the SDP was written through the symlink";
+  EXPECT_NE(testing::read_text(f.sdp_path).find("a=rtpmap:96 H264/90000"), std::string::npos);
+  EXPECT_EQ(fs::status(f.sdp_path).permissions() & fs::perms::all, fs::perms(0644));
+  std::size_t entries = 0;
+  for (const auto& e : fs::directory_iterator(f.dir.path())) {
+    (void)e;
+    ++entries;
+  }
+  EXPECT_EQ(entries, 4u) << "a temporary file was left (beside the SDP, the planted link and "
+                            "the two victims)";
+}
+
 TEST(RtpSink, RequiresSdpPath) {
   auto sink = open_sink(OutputSpec{SinkKind::kRtp, "rtp://127.0.0.1:5004"}, SinkOptions{});
   ASSERT_FALSE(sink.ok());
