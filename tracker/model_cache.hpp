@@ -17,11 +17,14 @@ namespace toonface::tracker {
 // exist yet. Thread-safe (reads the environment only).
 std::optional<std::filesystem::path> model_cache_dir();
 
-// Creates the folder if needed, writes `file` under a temporary name with
-// `write` and renames it into place, so another process never reads half a
-// file. False (and nothing left behind) when `write` or any file operation
-// fails: a cache that cannot be written only costs the next start its time.
-// Thread-safe; concurrent writers of one file leave one of their files.
+// Creates the folder if needed, writes `file` under a unique temporary name
+// with `write` and renames it into place, so another process never reads
+// half a file. False (and nothing left behind) when `write` or any file
+// operation fails: a cache that cannot be written only costs the next start
+// its time. A writer killed while writing leaves its temporary file (4-11
+// MB); every call first removes those of writers that are gone (each writer
+// holds a lock on its own while it lives). Thread-safe; concurrent writers
+// of one file leave one of their files.
 bool write_cache_file(const std::filesystem::path& file,
                       const std::function<bool(std::ostream&)>& write);
 
