@@ -3,7 +3,7 @@
 // analysed frame). Both are read back by tests and scripts line by line.
 #pragma once
 
-#include <fstream>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -18,22 +18,30 @@ class JsonLinesLog {
   // at the camera's rate is far below what a disk takes.
   enum class Flush { kEveryLine, kAtClose };
 
-  // Creates or truncates the file. `what` names the log in errors
-  // ("the track log"). Errors: "PATH: cannot write WHAT".
+  // Creates or truncates the file, readable by its owner only (0600, also
+  // when it existed with a wider mode): the track log holds face landmarks,
+  // biometric data. `what` names the log in errors ("the track log").
+  // Errors: "PATH: cannot write WHAT: REASON".
   static Result<JsonLinesLog> open(const std::string& path, const std::string& what, Flush flush);
+  JsonLinesLog(JsonLinesLog&& other) noexcept;
+  JsonLinesLog& operator=(JsonLinesLog&& other) noexcept;
+  JsonLinesLog(const JsonLinesLog&) = delete;
+  JsonLinesLog& operator=(const JsonLinesLog&) = delete;
+  ~JsonLinesLog();
 
   // Writes one line. Returns the error the first time a write fails, and
   // from then on writes and returns nothing: a caller on a frame thread
   // reports it once and goes on. One thread at a time.
   std::optional<Error> write(const nlohmann::json& line);
 
-  // Flushes. Error "PATH: writing WHAT failed" if this or any write failed.
+  // Flushes and closes. Error "PATH: writing WHAT failed" if this or any
+  // write failed. Once only.
   Status close();
 
  private:
-  JsonLinesLog(std::ofstream out, std::string path, std::string what, Flush flush);
+  JsonLinesLog(std::FILE* out, std::string path, std::string what, Flush flush);
   Error failure() const;
-  std::ofstream out_;
+  std::FILE* out_ = nullptr;
   std::string path_, what_;
   Flush flush_;
   bool failed_ = false;

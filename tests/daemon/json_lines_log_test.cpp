@@ -1,6 +1,7 @@
 #include "daemon/json_lines_log.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <filesystem>
 #include <fstream>
@@ -45,7 +46,27 @@ TEST(JsonLinesLog, AFileThatCannotBeCreatedIsNamed) {
   const std::string path = ::testing::TempDir() + "/no such folder/log.jsonl";
   auto log = JsonLinesLog::open(path, "the track log", JsonLinesLog::Flush::kEveryLine);
   ASSERT_FALSE(log.ok());
-  EXPECT_EQ(log.error().message, path + ": cannot write the track log");
+  EXPECT_EQ(log.error().message, path + ": cannot write the track log: No such file or directory");
+}
+
+// The track log holds face landmarks: only its owner may read it, whatever
+// the umask, and also when an earlier run (or someone) left it readable.
+TEST(JsonLinesLog, TheFileIsCreatedAndKeptOwnerOnly) {
+  const toonface::testing::TempDir dir;
+  const mode_t umask_before = ::umask(022);
+  const fs::path fresh = dir / "fresh.jsonl";
+  const fs::path old = dir / "old.jsonl";
+  { std::ofstream(old) << "{}\n"; }
+  fs::permissions(old, fs::perms(0644));
+  for (const fs::path& path : {fresh, old}) {
+    auto log = JsonLinesLog::open(path.string(), "the track log", JsonLinesLog::Flush::kEveryLine);
+    ASSERT_TRUE(log.ok()) << log.error().message;
+    EXPECT_FALSE(log->write({{"frame", 0}}));
+    ASSERT_TRUE(log->close().ok());
+    EXPECT_EQ(fs::status(path).permissions() & fs::perms::all, fs::perms(0600)) << path;
+    EXPECT_EQ(lines_of(path).size(), 1u) << path;
+  }
+  ::umask(umask_before);
 }
 
 // /dev/full takes the open but fails every write with ENOSPC: a full disk.
