@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <filesystem>
+
 namespace toonface::daemon {
 
 SourceOpener make_source_opener(const InputConfig& input, bool realtime) {
@@ -65,6 +67,79 @@ tracker::TrackerSettings tracker_settings(const TrackerConfig& tracker) {
   return settings;
 }
 
+Result<std::unique_ptr<tracker::FaceTracker>> create_tracker(const Config& config,
+                                                             bool realtime_input) {
+  tracker::TrackerSettings settings = tracker_settings(config.tracker);
+  // A live source must never wait for the detector; a replay as fast as
+  // possible must not depend on the machine's speed.
+  settings.deterministic_acquisition = !realtime_input;
+  auto face_tracker = tracker::FaceTracker::create(settings);
+  if (!face_tracker.ok()) return face_tracker.error();
+  spdlog::debug(
+      "tracker: {} pose, faces from {} px, min confidence {}, rigid filter {} Hz / beta {}, shape "
+      "filter {} Hz / beta {}, {} acquisition",
+      config.tracker.pose_estimator, config.tracker.min_face_px, config.tracker.min_confidence,
+      config.tracker.rigid_min_cutoff_hz, config.tracker.rigid_beta,
+      config.tracker.shape_min_cutoff_hz, config.tracker.shape_beta,
+      settings.deterministic_acquisition ? "deterministic" : "live");
+  return std::move(face_tracker.value());
+}
+
+avatar::RenderSettings render_settings(const Config& config) {
+  avatar::RenderSettings render;
+  render.width_px = config.output.width_px;
+  render.height_px = config.output.height_px;
+  render.background_rgba = config.avatar.background_rgba;
+  render.rig_path = config.avatar.rig;
+  return render;
+}
+
+Result<std::unique_ptr<avatar::Renderer>> create_renderer(const Config& config,
+                                                          std::optional<avatar::Rig> rig) {
+  const avatar::RenderSettings settings = render_settings(config);
+  auto renderer = rig ? avatar::Renderer::create(settings, std::move(*rig))
+                      : avatar::Renderer::create(settings);
+  if (!renderer.ok()) return renderer.error();
+  spdlog::info("renderer: {} at {}x{}", renderer.value()->gl_renderer(), settings.width_px,
+               settings.height_px);
+  return std::move(renderer.value());
+}
+
+io::SinkOptions sink_options(const OutputConfig& output) {
+  io::SinkOptions options;
+  options.width_px = output.width_px;
+  options.height_px = output.height_px;
+  options.fps = output.fps;
+  options.sdp_path = output.sdp_path;
+  options.bitrate_kbps = output.bitrate_kbps;
+  options.v4l2_format =
+      output.v4l2_format == "i420" ? io::V4l2OutputFormat::kI420 : io::V4l2OutputFormat::kYuyv;
+  return options;
+}
+
+Result<std::unique_ptr<io::FrameSink>> open_output(io::OutputSpec spec, const OutputConfig& output,
+                                                   const std::string& file_path) {
+  if (spec.kind == io::SinkKind::kFile && !file_path.empty()) spec.target = file_path;
+  const io::SinkOptions options = sink_options(output);
+  auto sink = io::open_sink(spec, options);
+  if (!sink.ok()) return sink.error();
+  spdlog::info("output: {}", sink.value()->describe());
+  spdlog::debug("output {}: {}x{} at {} fps, {} kbit/s (files, RTP), {} (v4l2), {}", spec.target,
+                options.width_px, options.height_px, options.fps, options.bitrate_kbps,
+                output.v4l2_format,
+                sink.value()->wants_fixed_rate() ? "written at a fixed rate by the output thread"
+                                                 : "written by the render loop");
+  return std::move(sink.value());
+}
+
+void close_and_remove(std::unique_ptr<io::FrameSink>& sink, const std::string& file_path) {
+  if (!sink) return;
+  (void)sink->close();
+  sink.reset();
+  std::error_code ignored;
+  if (!file_path.empty()) std::filesystem::remove(file_path, ignored);
+}
+
 Result<PipelineParts> assemble_pipeline(const Config& config, bool realtime_input) {
   PipelineParts parts;
   parts.reopen = make_source_opener(config.input, realtime_input);
@@ -73,51 +148,28 @@ Result<PipelineParts> assemble_pipeline(const Config& config, bool realtime_inpu
   parts.source = std::move(source.value());
   spdlog::info("input: {}", parts.source->info().description);
 
-  tracker::TrackerSettings settings = tracker_settings(config.tracker);
-  // A live source must never wait for the detector; a replay as fast as
-  // possible must not depend on the machine's speed.
-  settings.deterministic_acquisition = !realtime_input;
-  auto face_tracker = tracker::FaceTracker::create(settings);
+  auto face_tracker = create_tracker(config, realtime_input);
   if (!face_tracker.ok()) return face_tracker.error();
   parts.tracker = std::move(face_tracker.value());
-  spdlog::debug(
-      "tracker: {} pose, faces from {} px, min confidence {}, rigid filter {} Hz / beta {}, shape "
-      "filter {} Hz / beta {}, {} acquisition",
-      config.tracker.pose_estimator, config.tracker.min_face_px, config.tracker.min_confidence,
-      config.tracker.rigid_min_cutoff_hz, config.tracker.rigid_beta,
-      config.tracker.shape_min_cutoff_hz, config.tracker.shape_beta,
-      settings.deterministic_acquisition ? "deterministic" : "live");
 
-  avatar::RenderSettings render;
-  render.width_px = config.output.width_px;
-  render.height_px = config.output.height_px;
-  render.background_rgba = config.avatar.background_rgba;
-  render.rig_path = config.avatar.rig;
-  auto renderer = avatar::Renderer::create(render);
+  auto renderer = create_renderer(config, std::nullopt);
   if (!renderer.ok()) return renderer.error();
   parts.renderer = std::move(renderer.value());
-  spdlog::info("renderer: {} at {}x{}", parts.renderer->gl_renderer(), render.width_px,
-               render.height_px);
 
-  io::SinkOptions sink_options;
-  sink_options.width_px = config.output.width_px;
-  sink_options.height_px = config.output.height_px;
-  sink_options.fps = config.output.fps;
-  sink_options.sdp_path = config.output.sdp_path;
-  sink_options.bitrate_kbps = config.output.bitrate_kbps;
-  sink_options.v4l2_format = config.output.v4l2_format == "i420" ? io::V4l2OutputFormat::kI420
-                                                                 : io::V4l2OutputFormat::kYuyv;
   for (const auto& target : config.output.targets) {
     auto spec = io::parse_output_url(target);
-    if (!spec.ok()) return spec.error();
-    auto sink = io::open_sink(spec.value(), sink_options);
-    if (!sink.ok()) return sink.error();
-    spdlog::info("output: {}", sink.value()->describe());
-    spdlog::debug("output {}: {}x{} at {} fps, {} kbit/s (files, RTP), {} (v4l2), {}", target,
-                  sink_options.width_px, sink_options.height_px, sink_options.fps,
-                  sink_options.bitrate_kbps, config.output.v4l2_format,
-                  sink.value()->wants_fixed_rate() ? "written at a fixed rate by the output thread"
-                                                   : "written by the render loop");
+    auto sink = spec.ok() ? open_output(spec.value(), config.output, "")
+                          : Result<std::unique_ptr<io::FrameSink>>(spec.error());
+    if (!sink.ok()) {
+      // No stubs: the files opened before this one go (their headers only).
+      for (std::size_t i = 0; i < parts.sinks.size(); ++i) {
+        const auto earlier = io::parse_output_url(config.output.targets[i]);
+        close_and_remove(parts.sinks[i], earlier.ok() && earlier.value().kind == io::SinkKind::kFile
+                                             ? earlier.value().target
+                                             : "");
+      }
+      return sink.error();
+    }
     parts.sinks.push_back(std::move(sink.value()));
   }
   return parts;

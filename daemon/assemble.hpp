@@ -2,6 +2,11 @@
 // knows all the stages; this is where they are wired together.
 #pragma once
 
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "avatar/rig.hpp"
 #include "common/result.hpp"
 #include "daemon/config.hpp"
 #include "daemon/pipeline.hpp"
@@ -12,9 +17,28 @@ SourceOpener make_source_opener(const InputConfig& input, bool realtime);
 avatar::MapperSettings mapper_settings(const AvatarConfig& avatar);
 tracker::TrackerSettings tracker_settings(const TrackerConfig& tracker);
 
+// The parts one by one (any thread, but the renderer's).
+// The tracker loads its models (0.1-1 s).
+Result<std::unique_ptr<tracker::FaceTracker>> create_tracker(const Config& config,
+                                                             bool realtime_input);
+avatar::RenderSettings render_settings(const Config& config);
+// On the thread that renders (its GL context is current there). With `rig`
+// already loaded, or else the one config.avatar.rig names.
+Result<std::unique_ptr<avatar::Renderer>> create_renderer(const Config& config,
+                                                          std::optional<avatar::Rig> rig);
+io::SinkOptions sink_options(const OutputConfig& output);
+// Opens one parsed target; a file target writes `file_path` instead when
+// that is not empty (a daemon's numbered recording).
+Result<std::unique_ptr<io::FrameSink>> open_output(io::OutputSpec spec, const OutputConfig& output,
+                                                   const std::string& file_path);
+// Closes a sink that must leave nothing behind (an output opened for a run
+// that does not happen) and removes `file_path` unless it is empty.
+void close_and_remove(std::unique_ptr<io::FrameSink>& sink, const std::string& file_path);
+
 // Opens the source, loads the tracker's models, creates the renderer and
 // opens every sink. Call on the thread that will run the pipeline (the
-// renderer's GL context is current on it). The first failure is returned.
+// renderer's GL context is current on it). The first failure is returned,
+// and the files opened before it are removed.
 Result<PipelineParts> assemble_pipeline(const Config& config, bool realtime_input);
 
 }  // namespace toonface::daemon

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cerrno>
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -18,11 +19,13 @@
 #include "avatar/params.hpp"
 #include "avatar/sheet.hpp"
 #include "daemon/assemble.hpp"
+#include "daemon/daemon_parts.hpp"
 #include "daemon/face_json.hpp"
 #include "daemon/json_lines_log.hpp"
 #include "daemon/logging.hpp"
 #include "daemon/pose_sources.hpp"
 #include "daemon/preview.hpp"
+#include "daemon/reloader.hpp"
 #include "daemon/signals.hpp"
 #include "tracker/pose_training.hpp"
 
@@ -202,15 +205,11 @@ int run_replay(const ReplayArgs& args) {
     spdlog::warn("adjusted {}", note);
   }
 
+  // From here the replay stops by itself on a signal: the pipeline checks
+  // control.stop before its first frame, and the video is finalized. (While
+  // the config was read, a hang there was the signal thread's to end.)
   PipelineControl control;
-  std::atomic<bool> interrupted{false};
-  SignalWatcher signals(
-      [&] {
-        interrupted = true;
-        control.stop = true;
-      },
-      {});
-
+  const OnStop stop_pipeline([&] { control.stop = true; });
   auto parts = assemble_pipeline(config, args.realtime);
   if (!parts.ok()) {
     print_error(parts.error().message);
@@ -260,8 +259,9 @@ int run_replay(const ReplayArgs& args) {
     print_error(report.source_error->message);
     return kExitFailure;
   }
-  // Stopped by a signal, the output is finalized but short, by request.
-  if (interrupted.load()) return report.sink_errors == 0 ? kExitOk : kExitFailure;
+  // Stopped by a signal, the output is finalized but short, by request
+  // (main() exits 128 + the signal).
+  if (stop_requested()) return report.sink_errors == 0 ? kExitOk : kExitFailure;
   if (auto incomplete = check_complete(args.input, info.duration_s, info.fps, report)) {
     print_error(incomplete->message);
     return kExitFailure;
@@ -270,75 +270,34 @@ int run_replay(const ReplayArgs& args) {
 }
 
 int run_daemon(const RunArgs& args) {
-  auto loaded = load_config(args.config_path);
-  if (!loaded.ok()) {
-    print_error(loaded.error().message);
-    return kExitUsage;
-  }
-  Config config = loaded.value().config;
-  set_log_level(config.log.level);
-  for (const auto& note : loaded.value().adjustments) spdlog::warn("adjusted {}", note);
-
+  // First, so that a stop while the config is read or the models load ends
+  // the daemon too: the pipeline checks control.stop before its first tick.
   PipelineControl control;
   std::atomic<bool> quit{false};
-  std::mutex reload_mutex;
-  std::optional<Config> rebuild_with;  // a reloaded config that needs new parts
-
-  auto reload = [&] {
-    sd_notify(0, "RELOADING=1");
-    auto again = load_config(args.config_path);
-    if (!again.ok()) {
-      spdlog::error("reload refused, keeping the running config: {}", again.error().message);
-      sd_notify(0, "READY=1");
-      return;
-    }
-    const Config& next = again.value().config;
-    for (const auto& note : again.value().adjustments) spdlog::warn("adjusted {}", note);
-    set_log_level(next.log.level);
-    std::lock_guard lock(reload_mutex);
-    const Config& running = rebuild_with ? *rebuild_with : config;
-    spdlog::debug(
-        "reload of {}: input {}, output {}, tracker {}, rig/background {}, log level {} -> {}",
-        args.config_path, next.input == running.input ? "unchanged" : "changed",
-        next.output == running.output ? "unchanged" : "changed",
-        next.tracker == running.tracker ? "unchanged" : "changed",
-        next.avatar.rig == running.avatar.rig &&
-                next.avatar.background_rgba == running.avatar.background_rgba
-            ? "unchanged"
-            : "changed",
-        running.log.level, next.log.level);
-    // The avatar's other settings (the mapper's) and the log level are
-    // applied live; anything else needs the parts made again.
-    const bool same_parts = next.input == running.input && next.output == running.output &&
-                            next.tracker == running.tracker &&
-                            next.avatar.rig == running.avatar.rig &&
-                            next.avatar.background_rgba == running.avatar.background_rgba;
-    if (same_parts) {
-      std::lock_guard control_lock(control.mutex);
-      control.pending_mapper = mapper_settings(next.avatar);
-      spdlog::info("reloaded {}: applied live", args.config_path);
-      sd_notify(0, "READY=1");
-    } else {
-      rebuild_with = next;
-      spdlog::info("reloaded {}: restarting the pipeline with the new input, output or tracker",
-                   args.config_path);
-      control.stop = true;
-    }
-  };
+  Reloader reloader(args.config_path, control);
   SignalWatcher signals(
       [&] {
         quit = true;
         control.stop = true;
       },
-      reload,
+      [&] { reloader.request(); },
       [&] {
         control.recalibrations.fetch_add(1);
         spdlog::info(
             "recalibrating: the user's rest (eyes, brows, mouth, head pose) is "
             "estimated again from the next frames");
       });
+
+  auto loaded = load_config(args.config_path);
+  if (!loaded.ok()) {
+    print_error(loaded.error().message);
+    return kExitUsage;
+  }
+  set_log_level(loaded.value().config.log.level);
+  for (const auto& note : loaded.value().adjustments) spdlog::warn("adjusted {}", note);
+
   // One window for the daemon's life, across pipeline restarts on reload.
-  const std::unique_ptr<Preview> preview = open_preview(args.preview, config.output);
+  const std::unique_ptr<Preview> preview = open_preview(args.preview, loaded.value().config.output);
   std::optional<JsonLinesLog> track_log;
   if (!args.track_log_path.empty()) {
     auto opened =
@@ -356,12 +315,19 @@ int run_daemon(const RunArgs& args) {
       spdlog::error("{}; not writing it any more", failed->message);
   };
 
-  for (;;) {
-    auto parts = assemble_pipeline(config, config.input.realtime);
-    if (!parts.ok()) {
-      print_error(parts.error().message);
-      return kExitFailure;
-    }
+  auto started = start_parts(loaded.value().config);
+  if (!started.ok()) {
+    print_error(started.error().message);
+    return kExitFailure;
+  }
+  RunningParts running = std::move(started.value());
+  reloader.start(running);
+  // Outputs kept across a restart go on with the clock of the first run
+  // (their pts keep rising); new ones start at their own first frame.
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point first_start = Clock::now();
+  for (bool first = true;; first = false) {
+    const Config config = reloader.current_config();
     PipelineOptions options;
     options.pacing = Pacing::kRealtime;
     options.output_fps = config.output.fps;
@@ -371,23 +337,32 @@ int run_daemon(const RunArgs& args) {
     options.mapper = mapper_settings(config.avatar);
     options.frame_tap = preview_tap(preview.get());
     if (track_log) options.state_tap = log_state;
+    if (!first) {
+      const double period_s = 1.0 / config.output.fps;
+      const auto ticks = static_cast<std::int64_t>(
+          std::chrono::duration<double>(Clock::now() - first_start).count() / period_s);
+      options.pts_origin_us = std::llround(static_cast<double>(ticks + 1) * period_s * 1e6);
+    }
     sd_notify(0, "READY=1");
     spdlog::info("running");
-    const PipelineReport report = run_pipeline(std::move(parts.value()), options, control);
+    const PipelineReport report = run_pipeline_keeping_parts(running.parts, options, control);
     log_report(report);
     if (quit.load()) break;
-    std::lock_guard lock(reload_mutex);
-    if (!rebuild_with) {  // the source ended for good (a file without input.loop)
+    std::optional<NextParts> next = reloader.take();
+    if (!next) {  // the source ended for good (a file without input.loop)
       spdlog::info("the input ended");
       break;
     }
-    config = *rebuild_with;
-    rebuild_with.reset();
+    const Status committed = commit_restart(running, std::move(*next));
+    if (!committed.ok())
+      spdlog::error("reload refused, keeping the current pipeline: {}", committed.error().message);
+    reloader.finish(committed.ok() ? &running : nullptr);
     // Not plain false: a SIGTERM between the check above and here would be
     // lost. (The handler sets quit first, then stop.)
     control.stop = quit.load();
   }
   sd_notify(0, "STOPPING=1");
+  close_sinks(running.parts.sinks);
   log_preview(preview.get());
   spdlog::info("stopped");
   return kExitOk;
@@ -400,6 +375,7 @@ int run_track_image(const TrackImageArgs& args) {
   if (!face_tracker) return kExitFailure;
   int status = kExitOk;
   for (const auto& path : args.images) {
+    if (stop_requested()) break;  // every line printed is whole
     auto gray = read_gray_image(path);
     if (!gray.ok()) {
       print_error(gray.error().message);
@@ -428,6 +404,7 @@ int run_track_video(const TrackVideoArgs& args) {
   io::FramePool pool(2, static_cast<std::size_t>(info.width_px) * info.height_px * 3);
   cv::Mat gray;
   for (;;) {
+    if (stop_requested()) break;  // every line printed is whole
     auto read = source.value()->read(pool);
     if (!read.ok()) {
       print_error(read.error().message);
@@ -441,6 +418,7 @@ int run_track_video(const TrackVideoArgs& args) {
     const auto state = face_tracker->track(gray, frame.capture_time_us, frame.sequence);
     std::cout << frame_json(state).dump() << '\n';
   }
+  std::cout.flush();
   return kExitOk;
 }
 
@@ -491,6 +469,8 @@ int run_render(const RenderArgs& args) {
   settings.rig_path = rig_path;
   auto write_png = [](const std::string& path, const std::uint8_t* rgba_data, int width_px,
                       int height_px, std::size_t stride_bytes) {
+    // Stopped while drawing: nothing is written, rather than half an image.
+    if (stop_requested()) return kExitFailure;
     const cv::Mat rgba(height_px, width_px, CV_8UC4, const_cast<std::uint8_t*>(rgba_data),
                        stride_bytes);
     cv::Mat bgra;
@@ -498,6 +478,7 @@ int run_render(const RenderArgs& args) {
     bool written = false;
     std::string why = "cannot write the image";
     try {
+      const PartialOutput unfinished(path);  // a forced stop leaves no half image
       written = cv::imwrite(path, bgra);
     } catch (const cv::Exception& e) {
       why += " (" + e.msg + ")";

@@ -35,14 +35,29 @@ struct CaptureResult {
 // being filled) plus slack.
 constexpr int kPoolFrames = 6;
 
-void capture_loop(std::unique_ptr<io::FrameSource> source, const SourceOpener& reopen,
+// Sleeps `ms`, or less when the pipeline is stopped meanwhile: a stop must
+// not wait out a reopen interval of seconds.
+void sleep_unless_stopped(int ms, const PipelineControl& control) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(ms);
+  while (!control.stop.load()) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= until) return;
+    std::this_thread::sleep_for(
+        std::min<std::chrono::steady_clock::duration>(until - now, std::chrono::milliseconds(20)));
+  }
+}
+
+// `source` may be null (keep_alive with an opener: the camera is not there
+// yet, and the caller said so): then it is opened first, every
+// reopen_interval_ms. Whatever source is open at the end stays in `source`.
+void capture_loop(std::unique_ptr<io::FrameSource>& source, const SourceOpener& reopen,
                   const PipelineOptions& options, PipelineControl& control,
                   LatestSlot<io::Frame>& frames, StreamEnd& end, CaptureResult& result) {
   auto make_pool = [](const io::SourceInfo& info) {
     return std::make_unique<io::FramePool>(
         kPoolFrames, static_cast<std::size_t>(info.width_px) * info.height_px * 3);
   };
-  std::unique_ptr<io::FramePool> pool = make_pool(source->info());
+  std::unique_ptr<io::FramePool> pool;
   // Frame times keep rising across reopens, so the tracker and render loop
   // see one continuous clock.
   std::int64_t time_offset_us = 0;
@@ -51,10 +66,50 @@ void capture_loop(std::unique_ptr<io::FrameSource> source, const SourceOpener& r
   // dropped), shifted past the previous source's last frame.
   std::uint64_t sequence_offset = 0;
   std::uint64_t next_sequence = 0;
-  double frame_interval_s = source->info().fps > 0 ? 1.0 / source->info().fps : 1.0 / 30;
+  double frame_interval_s = 1.0 / 30;
   std::uint64_t no_buffer_before = 0;
+  // Set up for a source just opened (or the first one).
+  auto start_source = [&](bool after_frames) {
+    pool = make_pool(source->info());
+    no_buffer_before = source->dropped_no_buffer();
+    if (after_frames) {
+      time_offset_us = last_time_us + static_cast<std::int64_t>(frame_interval_s * 1e6);
+      sequence_offset = next_sequence;
+    }
+    if (source->info().fps > 0) frame_interval_s = 1.0 / source->info().fps;
+  };
+  bool clean_end = false;  // the source ended (a looping file), rather than failed
+  if (source) start_source(false);
 
   while (!control.stop.load()) {
+    if (!source) {
+      // Keep-alive: reopen until it works or we are stopped. One log line
+      // per loss (by the caller for a camera missing from the start), not
+      // per attempt.
+      if (!reopen) break;
+      // A looping file starts again without waiting.
+      if (!clean_end) sleep_unless_stopped(options.reopen_interval_ms, control);
+      if (control.stop.load()) break;
+      Result<std::unique_ptr<io::FrameSource>> reopened = [&] {
+        try {
+          return reopen();
+        } catch (const std::exception& e) {
+          return Result<std::unique_ptr<io::FrameSource>>(Error{e.what()});
+        }
+      }();
+      if (reopened.ok()) {
+        source = std::move(reopened.value());
+        if (!clean_end)
+          spdlog::info("{}: {}",
+                       result.captured > 0 || result.losses > 0 ? "input back" : "input open",
+                       source->info().description);
+        start_source(result.captured > 0);
+      } else if (clean_end) {
+        spdlog::error("input cannot be reopened: {}", reopened.error().message);
+        break;
+      }
+      continue;
+    }
     Result<std::optional<io::Frame>> read = [&]() -> Result<std::optional<io::Frame>> {
       ScopedTimer timer(&result.decode);
       // A source reports its failures as errors; anything it throws (an
@@ -77,7 +132,8 @@ void capture_loop(std::unique_ptr<io::FrameSource> source, const SourceOpener& r
       continue;
     }
     result.no_buffer += source->dropped_no_buffer() - no_buffer_before;
-    const bool clean_end = read.ok();
+    no_buffer_before = source->dropped_no_buffer();
+    clean_end = read.ok();
     if (!clean_end) {
       if (!options.keep_alive) {
         result.error = read.error();
@@ -89,37 +145,7 @@ void capture_loop(std::unique_ptr<io::FrameSource> source, const SourceOpener& r
     } else if (!options.keep_alive || !options.restart_at_end) {
       break;
     }
-    // Keep-alive: reopen until it works or we are stopped. One log line per
-    // loss, not per attempt.
     source.reset();
-    while (!control.stop.load() && !source) {
-      if (!reopen) break;
-      if (clean_end) {
-        // A looping file: start again without waiting.
-      } else {
-        std::this_thread::sleep_for(std::chrono::milliseconds(options.reopen_interval_ms));
-      }
-      Result<std::unique_ptr<io::FrameSource>> reopened = [&] {
-        try {
-          return reopen();
-        } catch (const std::exception& e) {
-          return Result<std::unique_ptr<io::FrameSource>>(Error{e.what()});
-        }
-      }();
-      if (reopened.ok()) {
-        source = std::move(reopened.value());
-        if (!clean_end) spdlog::info("input back: {}", source->info().description);
-      } else if (clean_end) {
-        spdlog::error("input cannot be reopened: {}", reopened.error().message);
-        break;
-      }
-    }
-    if (!source) break;
-    pool = make_pool(source->info());
-    no_buffer_before = 0;
-    time_offset_us = last_time_us + static_cast<std::int64_t>(frame_interval_s * 1e6);
-    sequence_offset = next_sequence;
-    frame_interval_s = source->info().fps > 0 ? 1.0 / source->info().fps : frame_interval_s;
   }
   if (source) result.no_buffer += source->dropped_no_buffer() - no_buffer_before;
   result.last_capture_time_s = static_cast<double>(last_time_us) / 1e6;
@@ -213,10 +239,31 @@ avatar::Performance performance_of(const tracker::FaceState& state) {
   return p;
 }
 
+std::uint64_t close_sinks(std::vector<std::unique_ptr<io::FrameSink>>& sinks) {
+  std::uint64_t errors = 0;
+  for (auto& sink : sinks) {
+    if (const Status closed = sink->close(); !closed.ok()) {
+      spdlog::error("output: {}", closed.error().message);
+      ++errors;
+    }
+  }
+  sinks.clear();
+  return errors;
+}
+
 PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
                             PipelineControl& control, const TickObserver& observer) {
-  TOONFACE_CHECK(parts.source && parts.tracker && parts.renderer,
-                 "run_pipeline needs a source, a tracker and a renderer");
+  PipelineReport report = run_pipeline_keeping_parts(parts, options, control, observer);
+  report.sink_errors += close_sinks(parts.sinks);
+  return report;
+}
+
+PipelineReport run_pipeline_keeping_parts(PipelineParts& parts, const PipelineOptions& options,
+                                          PipelineControl& control, const TickObserver& observer) {
+  TOONFACE_CHECK(
+      (parts.source || (options.keep_alive && parts.reopen)) && parts.tracker && parts.renderer,
+      "run_pipeline needs a source (or, keeping alive, an opener), a tracker and a "
+      "renderer");
   TOONFACE_CHECK(options.output_fps > 0, "output_fps must be positive");
   const Handoff handoff =
       options.pacing == Pacing::kRealtime ? Handoff::kOverwrite : Handoff::kLossless;
@@ -228,9 +275,8 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
   PipelineReport report;
   const auto start = Clock::now();
 
-  std::jthread capture_thread([&] {
-    capture_loop(std::move(parts.source), parts.reopen, options, control, frames, end, capture);
-  });
+  std::jthread capture_thread(
+      [&] { capture_loop(parts.source, parts.reopen, options, control, frames, end, capture); });
   std::jthread track_thread([&] {
     track_loop(*parts.tracker, frames, states, track, options.state_tap, control.recalibrations);
   });
@@ -244,12 +290,14 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
   // v4l2loopback camera) is written at the output rate by the output
   // thread; the others (files, RTP) stay on the render loop, where a late
   // frame shows as a pts gap that players fill with the previous frame.
+  // They go back into parts.sinks, in their order, at the end.
   std::vector<std::unique_ptr<io::FrameSink>> direct_sinks, paced_sinks;
+  std::vector<bool> sink_is_paced;
+  std::uint64_t dropped_before = 0;  // a sink kept from an earlier run counts on
   for (auto& sink : parts.sinks) {
-    if (options.pacing == Pacing::kRealtime && sink->wants_fixed_rate())
-      paced_sinks.push_back(std::move(sink));
-    else
-      direct_sinks.push_back(std::move(sink));
+    dropped_before += sink->dropped_frames();
+    sink_is_paced.push_back(options.pacing == Pacing::kRealtime && sink->wants_fixed_rate());
+    (sink_is_paced.back() ? paced_sinks : direct_sinks).push_back(std::move(sink));
   }
   parts.sinks.clear();
   SinkSet sinks(direct_sinks);
@@ -352,7 +400,8 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
     }
     if (!direct_sinks.empty()) {
       ScopedTimer timer(&report.encode);
-      report.sink_errors += sinks.write(image, tick_time_us, /*repeat=*/false);
+      report.sink_errors +=
+          sinks.write(image, options.pts_origin_us + tick_time_us, /*repeat=*/false);
     }
     ++report.frames_rendered;
     if (observer) observer(tick, params, current);
@@ -391,15 +440,12 @@ PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
         output_report.slowest_second_index + 1, output_report.repeated, output_report.missed);
   }
   report.output_superseded = output.superseded();
-  for (auto* group : {&direct_sinks, &paced_sinks}) {
-    for (auto& sink : *group) {
-      report.sink_dropped += sink->dropped_frames();
-      if (const Status closed = sink->close(); !closed.ok()) {
-        spdlog::error("output: {}", closed.error().message);
-        ++report.sink_errors;
-      }
-    }
-  }
+  std::size_t next_direct = 0, next_paced = 0;
+  for (const bool paced : sink_is_paced)
+    parts.sinks.push_back(
+        std::move(paced ? paced_sinks[next_paced++] : direct_sinks[next_direct++]));
+  for (const auto& sink : parts.sinks) report.sink_dropped += sink->dropped_frames();
+  report.sink_dropped -= dropped_before;
 
   report.frames_captured = capture.captured;
   report.frames_dropped_slot = frames.dropped();

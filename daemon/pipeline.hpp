@@ -44,8 +44,10 @@ enum class Pacing { kRealtime, kAsFastAsPossible };
 using SourceOpener = std::function<Result<std::unique_ptr<io::FrameSource>>()>;
 
 struct PipelineParts {
-  std::unique_ptr<io::FrameSource> source;  // already open
-  SourceOpener reopen;                      // may be empty: then a lost source ends the run
+  // Already open; or, with PipelineOptions::keep_alive and `reopen`, null:
+  // a camera not there yet, opened by the capture thread when it appears.
+  std::unique_ptr<io::FrameSource> source;
+  SourceOpener reopen;  // may be empty: then a lost source ends the run
   std::unique_ptr<tracker::FaceTracker> tracker;
   std::unique_ptr<avatar::Renderer> renderer;  // created on the thread that calls run()
   std::vector<std::unique_ptr<io::FrameSink>> sinks;
@@ -61,6 +63,10 @@ struct PipelineOptions {
   // otherwise its end ends the run.
   bool restart_at_end = true;
   int reopen_interval_ms = 1000;
+  // Added to the pts of every frame the render loop writes (tick k at
+  // pts_origin_us + k / fps): a daemon whose restarted pipeline writes on
+  // to the sinks of the previous one continues their clock.
+  std::int64_t pts_origin_us = 0;
   avatar::MapperSettings mapper;
   // Called on the render loop with every rendered frame, before the sinks
   // (the --preview window). Must return quickly and never wait: the view is
@@ -125,13 +131,29 @@ using TickObserver =
 
 // Runs the pipeline on the calling thread (the render loop) plus a capture
 // and a track thread, until the source ends (keep_alive false) or
-// control.stop is set. Requires parts.source, parts.tracker and
-// parts.renderer. No exception leaves the capture and track threads: one
-// from the source is an input error, one from the tracker a frame not
-// tracked. One from the renderer, on the calling thread, stops and joins the
-// threads and propagates.
+// control.stop is set. Requires parts.source (or keep_alive and
+// parts.reopen), parts.tracker and parts.renderer. No exception leaves the
+// capture and track threads: one from the source is an input error, one
+// from the tracker a frame not tracked. One from the renderer, on the
+// calling thread, stops and joins the threads and propagates. The sinks are
+// closed (close_sinks, their failures counted in sink_errors) at the end.
 PipelineReport run_pipeline(PipelineParts parts, const PipelineOptions& options,
                             PipelineControl& control, const TickObserver& observer = {});
+
+// The same, for a caller that runs again with some of the parts (a daemon's
+// restart on reload): the parts stay the caller's, and the sinks stay open.
+// Guarantees, once it returns: parts.sinks holds the sinks in their order;
+// parts.source is the source the capture thread ended with (null when it
+// was lost and not reopened); the threads are joined. Sinks whose
+// dropped_frames() count on from an earlier run are reported by the
+// difference.
+PipelineReport run_pipeline_keeping_parts(PipelineParts& parts, const PipelineOptions& options,
+                                          PipelineControl& control,
+                                          const TickObserver& observer = {});
+
+// Closes every sink (files are finalized), logging each failure as one
+// "output: ..." line, and empties the vector. Returns the failures.
+std::uint64_t close_sinks(std::vector<std::unique_ptr<io::FrameSink>>& sinks);
 
 // The mapper's input from the tracker's output.
 avatar::Performance performance_of(const tracker::FaceState& state);

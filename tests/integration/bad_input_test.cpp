@@ -126,15 +126,6 @@ TEST(BadInput, ConfigWithSyntaxError) {
   expect_one_line_error(r, 2, config + ":1");
 }
 
-TEST(BadInput, MissingCameraAtStart) {
-  TempDir dir;
-  const auto config = dir / "camera.toml";
-  std::ofstream(config) << "[input]\nsource = \"v4l2:/dev/video-none\"\n[output]\ntargets = [\""
-                        << (dir / "o.mp4") << "\"]\n";
-  const auto r = run(toonface_exe() + " run --config " + config, dir.path());
-  expect_one_line_error(r, 1, "/dev/video-none");
-}
-
 // Nothing but toonface's own line: no OpenCV warning beside it.
 TEST(BadInput, UnreadableImageInTrackImage) {
   TempDir dir;

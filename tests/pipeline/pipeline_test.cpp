@@ -373,5 +373,63 @@ TEST(Pipeline, ASlowTrackerDropsFramesInsteadOfStallingCapture) {
   EXPECT_GT(report.frames_dropped_slot + report.frames_dropped_no_buffer, 0u);
 }
 
+// A camera missing at a daemon's start: the pipeline starts without a
+// source, renders the idle avatar to its sinks meanwhile, and takes frames
+// once the opener succeeds.
+TEST(Pipeline, WithoutASourceYetItRendersMeanwhileAndCapturesOnceItOpens) {
+  std::vector<std::int64_t> pts;
+  PipelineControl control;
+  PipelineOptions options;
+  options.pacing = Pacing::kRealtime;
+  options.keep_alive = true;
+  options.reopen_interval_ms = 20;
+  auto parts = fake_parts(nullptr, std::make_unique<FakeTracker>(99, 99, 0, false), &pts);
+  std::atomic<int> attempts{0};
+  std::atomic<std::size_t> rendered{0}, rendered_before_open{0};
+  parts.reopen = [&]() -> Result<std::unique_ptr<io::FrameSource>> {
+    if (++attempts < 5) return Error{"/dev/video0: No such file or directory"};
+    if (attempts == 5) rendered_before_open = rendered.load();
+    return std::unique_ptr<io::FrameSource>(std::make_unique<FakeSource>(1000, 30));
+  };
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    control.stop = true;
+  });
+  const auto report = run_pipeline_keeping_parts(
+      parts, options, control,
+      [&](std::uint64_t, const avatar::RigParams&, const tracker::FaceState&) { ++rendered; });
+  stopper.join();
+  EXPECT_GE(attempts.load(), 5);  // then again at each end of the fake's 1000 frames
+  EXPECT_GT(rendered_before_open.load(), 0u) << "no idle avatar while the source was missing";
+  EXPECT_GT(report.frames_captured, 0u);
+  EXPECT_EQ(report.source_losses, 0u);  // never had it: not a loss
+  ASSERT_NE(parts.source, nullptr) << "the source opened is the caller's afterwards";
+  EXPECT_EQ(parts.source->info().description, "fake");
+}
+
+// A daemon's next run writes on to the sinks of the previous one: they stay
+// open, in their order, and the pts go on from pts_origin_us.
+TEST(Pipeline, KeepingThePartsLeavesTheSinksOpenForARunThatContinuesTheirClock) {
+  std::vector<std::int64_t> pts, pts2;
+  PipelineControl control;
+  PipelineOptions options;
+  options.pacing = Pacing::kAsFastAsPossible;
+  auto parts =
+      fake_parts(std::make_unique<FakeSource>(15, 15), std::make_unique<FakeTracker>(99, 99), &pts);
+  parts.sinks.push_back(std::make_unique<HalfDroppingSink>(&pts2));
+  const auto first = run_pipeline_keeping_parts(parts, options, control);
+  ASSERT_EQ(parts.sinks.size(), 2u);
+  EXPECT_EQ(parts.sinks[1]->describe(), "recording");
+  EXPECT_EQ(first.sink_dropped, 15u);
+  ASSERT_EQ(pts.size(), 30u);
+  parts.source = std::make_unique<FakeSource>(15, 15);
+  control.stop = false;  // a run ends with it set
+  options.pts_origin_us = 2'000'000;
+  const auto second = run_pipeline_keeping_parts(parts, options, control);
+  ASSERT_EQ(pts.size(), 60u);
+  EXPECT_EQ(pts[30], 2'000'000);
+  EXPECT_NEAR(static_cast<double>(pts[59]), 2e6 + 29 * 1e6 / 30, 1.0);
+  EXPECT_EQ(second.sink_dropped, 15u) << "the second run's drops only";
+}
 }  // namespace
 }  // namespace toonface::daemon

@@ -2,42 +2,11 @@
 #include <gtest/gtest.h>
 
 #include "tests/integration/helpers.hpp"
+#include "tests/realtime/daemon_support.hpp"
 #include "tests/support/data_dir.hpp"
 
 namespace toonface::testing {
 namespace {
-
-std::string config_text(const std::string& clip, const std::string& out, const std::string& extra) {
-  return "[input]\nsource = \"" + clip +
-         "\"\nrealtime = true\nloop = true\n[output]\ntargets = [\"" + out + "\"]\n" + extra;
-}
-
-// Waits (up to 30 s) until the daemon's log so far satisfies `done`.
-template <typename Done>
-bool wait_for_log(const Process& daemon, Done done) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (done(daemon.err_so_far())) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return false;
-}
-
-// Until the daemon has logged "running" `times` times: once per pipeline start.
-bool started(const Process& daemon, int times) {
-  return wait_for_log(daemon, [times](const std::string& err) {
-    int n = 0;
-    for (auto at = err.find("running"); at != std::string::npos; at = err.find("running", at + 1))
-      ++n;
-    return n >= times;
-  });
-}
-
-// Until the daemon has logged `text`.
-bool logged(const Process& daemon, const std::string& text) {
-  return wait_for_log(
-      daemon, [&text](const std::string& err) { return err.find(text) != std::string::npos; });
-}
 
 TEST(Daemon, SigtermFinalizesTheFileAndSighupReloadsOrRefuses) {
   TOONFACE_REQUIRE_DATA(clip, "video/webcam/change_lighting.wmv");

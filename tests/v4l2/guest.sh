@@ -493,9 +493,11 @@ test_consumers() {
   check_quiet consumers.log "$tf_log"
 }
 
-# 5. The camera goes away under toonface (vivid's Disconnect control, then
-# the module is removed) and comes back (module loaded again): toonface logs
-# the loss once, keeps writing the idle avatar, and captures again.
+# 5. Hotplug: toonface starts with no camera (vivid not loaded): it runs,
+# says once that it waits, writes the idle avatar, and captures when vivid
+# is loaded. Then the camera goes away under it (vivid's Disconnect control,
+# then the module is removed) and comes back (module loaded again): toonface
+# logs the loss once, keeps writing the idle avatar, and captures again.
 # vivid's Disconnect makes every ioctl on the open fd fail with ENODEV and
 # re-registers the device as soon as its last user closes it (vivid-core.c,
 # vivid_fop_release): a toonface that lets the device go on the error
@@ -505,10 +507,30 @@ test_consumers() {
 # if toonface closed the fd and unmapped its buffers.
 test_loss() {
   render_reference 640x480
+  local gone=no
+  for _ in $(seq 25); do
+    modprobe -d "$TF_MODULES" -r vivid 2>/dev/null && [ ! -e "$cap" ] && gone=yes && break
+    sleep 0.2
+  done
+  [ $gone = yes ] || echo "TFTEST INFO loss: vivid could not be removed before the start"
   tf_reopen_ms=3000 start_toonface loss "v4l2:$cap" 640x480 yuyv "$excl" || {
     fail loss "toonface did not start"
     return
   }
+  if [ $gone = yes ]; then
+    wait_writer "$excl" && grep -q 'waiting for the camera' "$tf_log" &&
+      pass loss.start_without_camera "$(grep 'waiting for the camera' "$tf_log" | cut -c1-140)" ||
+      fail loss.start_without_camera "no idle avatar or no 'waiting for the camera' line"
+    load_vivid && v4l2-ctl -d "$cap" --set-input 0 >/dev/null
+    local found=no
+    local deadline=$((SECONDS + 15))
+    while [ $SECONDS -lt $deadline ]; do
+      grep -q 'input open' "$tf_log" && found=yes && break
+      sleep 0.3
+    done
+    [ $found = yes ] && pass loss.hotplug "$(grep 'input open' "$tf_log" | cut -c1-120)" ||
+      fail loss.hotplug "no 'input open' within 15 s of vivid appearing"
+  fi
   wait_writer "$excl"
   sleep 1
   v4l2-ctl -d "$cap" --set-ctrl disconnect=1 2>/tmp/loss.err || fail loss.disconnect "$(cat /tmp/loss.err)"
