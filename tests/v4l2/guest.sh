@@ -810,12 +810,18 @@ test_face() {
       sleep 0.5
     done
     echo "TFTEST INFO face: pose $n held $((SECONDS - held)) s, tracked on $settled frames"
-    rm -f "/tmp/face-$n.rgb"
+    # 90 frames are read and the last 15 judged: under emulation a render can
+    # take two seconds, so the first frames a reader gets may still be the
+    # previous pose's render repeated (the output repeats the last render).
     local first_line
     first_line=$(($(wc -l <"$track_log") + 1))
-    timeout "$(lim 30)" ffmpeg -nostdin -loglevel error -y -f v4l2 -i "$excl" -frames:v 15 \
-      -f rawvideo -pix_fmt rgb24 "/tmp/face-$n.rgb" 2>/tmp/face.err ||
+    rm -f "/tmp/face-$n.rgb" "/tmp/face-$n-all.rgb"
+    if timeout "$(lim 30)" ffmpeg -nostdin -loglevel error -y -f v4l2 -i "$excl" -frames:v 90 \
+      -f rawvideo -pix_fmt rgb24 "/tmp/face-$n-all.rgb" 2>/tmp/face.err; then
+      tail -c $((15 * 640 * 480 * 3)) "/tmp/face-$n-all.rgb" >"/tmp/face-$n.rgb"
+    else
       echo "TFTEST INFO face: ffmpeg failed on pose $n: $(tail -n 2 /tmp/face.err | tr '\n' ' ')"
+    fi
     segments+=(--segment "$yaw=/tmp/face-$n.rgb")
     echo "TFTEST INFO face: pose $n (face yaw $yaw) read at $(uptime_s) s; the tracker meanwhile:" \
       "$(tail -n +"$first_line" "$track_log" | track_summary)"
