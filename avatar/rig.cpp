@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <set>
-#include <sstream>
+
+#include "common/json_file.hpp"
 
 namespace toonface::avatar {
 namespace {
@@ -29,6 +29,16 @@ void check_keys(const Json& object, std::initializer_list<std::string_view> allo
     if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
       fail(where + ": unknown key '" + key + "'");
   }
+}
+
+// The value at `key` of an object, or the file's error: nlohmann's const
+// operator[] of a missing key is undefined behaviour (an assertion in debug
+// builds), so no reader here uses it.
+const Json& field(const Json& object, const char* key, const std::string& where) {
+  if (!object.is_object()) fail(where + ": expected an object");
+  const auto it = object.find(key);
+  if (it == object.end()) fail(where + ": missing '" + std::string(key) + "'");
+  return *it;
 }
 
 double number(const Json& j, const std::string& where) {
@@ -106,13 +116,14 @@ std::vector<Vec2> band_outline(const std::vector<Vec2>& upper, const std::vector
 
 Outline ellipse_outline(const Json& spec, const std::string& where) {
   check_keys(spec, {"centre", "radii", "samples"}, where);
-  const Vec2 c = spec.contains("centre") ? vec2(spec["centre"], where + ": centre") : Vec2{};
+  const Vec2 c =
+      spec.contains("centre") ? vec2(field(spec, "centre", where), where + ": centre") : Vec2{};
   if (!spec.contains("radii")) fail(where + ": missing 'radii'");
-  const Vec2 r = vec2(spec["radii"], where + ": radii");
+  const Vec2 r = vec2(field(spec, "radii", where), where + ": radii");
   if (r.x <= 0 || r.y <= 0) fail(where + ": bad mesh: radii must be positive");
   const int n =
       spec.contains("samples")
-          ? count(number(spec["samples"], where + ": samples"), where + ": samples")
+          ? count(number(field(spec, "samples", where), where + ": samples"), where + ": samples")
           : std::clamp(static_cast<int>(2 * std::numbers::pi * std::max(r.x, r.y) * 28), 12, 56);
   if (n < 8 || n > 512) fail(where + ": bad mesh: samples must be 8..512");
   Outline o;
@@ -131,10 +142,10 @@ Outline path_outline(const Json& spec, const std::string& where) {
   const int per = count_or(spec, "samples_per_curve", 8, where);
   if (per < 1 || per > 64) fail(where + ": samples_per_curve must be 1..64");
   Outline o;
-  Vec2 p0 = vec2(spec["start"], where + ": start");
+  Vec2 p0 = vec2(field(spec, "start", where), where + ": start");
   o.points.push_back(p0);
-  if (!spec["curves"].is_array()) fail(where + ": curves: expected a list");
-  for (const auto& c : spec["curves"]) {
+  if (!field(spec, "curves", where).is_array()) fail(where + ": curves: expected a list");
+  for (const auto& c : field(spec, "curves", where)) {
     if (!c.is_array() || c.size() != 6)
       fail(where + ": curves: each curve is [c1x, c1y, c2x, c2y, x, y]");
     const Vec2 c1{number(c[0], where), number(c[1], where)};
@@ -159,8 +170,8 @@ Outline band_shape(const Json& spec, const std::string& where) {
   check_keys(spec, {"upper", "lower"}, where);
   if (!spec.contains("upper") || !spec.contains("lower"))
     fail(where + ": needs 'upper' and 'lower'");
-  const auto upper = points(spec["upper"], where + ": upper");
-  const auto lower = points(spec["lower"], where + ": lower");
+  const auto upper = points(field(spec, "upper", where), where + ": upper");
+  const auto lower = points(field(spec, "lower", where), where + ": lower");
   if (upper.size() != lower.size() || upper.size() < 2)
     fail(where + ": bad mesh: upper and lower need the same number (>= 2) of points");
   for (std::size_t i = 1; i < upper.size(); ++i) {
@@ -178,7 +189,7 @@ Outline band_shape(const Json& spec, const std::string& where) {
 Outline eyelid_outline(const Json& spec, const std::string& where) {
   check_keys(spec, {"eye_radii", "margin", "open", "samples"}, where);
   if (!spec.contains("eye_radii")) fail(where + ": missing 'eye_radii'");
-  const Vec2 r = vec2(spec["eye_radii"], where + ": eye_radii");
+  const Vec2 r = vec2(field(spec, "eye_radii", where), where + ": eye_radii");
   if (r.x <= 0 || r.y <= 0) fail(where + ": bad mesh: eye_radii must be positive");
   const double margin = number_or(spec, "margin", 0.045, where);
   const double open = std::clamp(number_or(spec, "open", 1, where), 0.0, 1.0);
@@ -387,7 +398,7 @@ std::vector<Vec2> key_offsets(const Json& key, const Json& base_shape,
   if (key.contains("shape")) {
     Json patched = base_shape;
     const std::string kind = base_shape.begin().key();
-    const Json& patch = key["shape"];
+    const Json& patch = field(key, "shape", where);
     if (!patch.is_object()) fail(where + ": shape: expected an object of shape fields");
     patched[kind].merge_patch(patch);
     target = make_outline(patched, where + ": shape").points;
@@ -396,17 +407,20 @@ std::vector<Vec2> key_offsets(const Json& key, const Json& base_shape,
            " vertices, B0 has " + std::to_string(base.size()));
   }
   if (key.contains("offsets")) {
-    const auto offsets = points(key["offsets"], where + ": offsets");
+    const auto offsets = points(field(key, "offsets", where), where + ": offsets");
     if (offsets.size() != base.size())
       fail(where + ": bad mesh: " + std::to_string(offsets.size()) + " offsets for " +
            std::to_string(base.size()) + " vertices");
     for (std::size_t i = 0; i < base.size(); ++i) target[i] = target[i] + offsets[i];
   }
-  const Vec2 origin = key.contains("origin") ? vec2(key["origin"], where + ": origin") : Vec2{};
-  const Vec2 scale = key.contains("scale") ? vec2(key["scale"], where + ": scale") : Vec2{1, 1};
+  const Vec2 origin =
+      key.contains("origin") ? vec2(field(key, "origin", where), where + ": origin") : Vec2{};
+  const Vec2 scale =
+      key.contains("scale") ? vec2(field(key, "scale", where), where + ": scale") : Vec2{1, 1};
   const double angle = number_or(key, "rotate_deg", 0, where) * std::numbers::pi / 180;
-  const Vec2 shift =
-      key.contains("translate") ? vec2(key["translate"], where + ": translate") : Vec2{};
+  const Vec2 shift = key.contains("translate")
+                         ? vec2(field(key, "translate", where), where + ": translate")
+                         : Vec2{};
   std::vector<Vec2> out(base.size());
   for (std::size_t i = 0; i < base.size(); ++i) {
     const Vec2 d = target[i] - origin;
@@ -428,18 +442,18 @@ int param_of(const Rig& rig, const Json& j, const std::string& where) {
 Blendshape parse_blendshape(const Rig& rig, const Json& spec, const Json& base_shape,
                             const std::vector<Vec2>& base, const std::string& where) {
   check_keys(spec, {"param", "keys"}, where);
-  if (!spec.contains("param") || !spec.contains("keys") || !spec["keys"].is_array())
+  if (!spec.contains("param") || !spec.contains("keys") || !field(spec, "keys", where).is_array())
     fail(where + ": needs 'param' and a list of 'keys'");
   Blendshape b;
-  b.param = param_of(rig, spec["param"], where);
+  b.param = param_of(rig, field(spec, "param", where), where);
   const ParamRange& range = rig.params[b.param];
   std::vector<std::pair<double, std::vector<Vec2>>> keys;
   keys.push_back({range.rest, std::vector<Vec2>(base.size())});
-  for (const auto& key : spec["keys"]) {
+  for (const auto& key : field(spec, "keys", where)) {
     check_keys(key, {"at", "shape", "offsets", "translate", "scale", "origin", "rotate_deg"},
                where + ": key");
     if (!key.contains("at")) fail(where + ": key: missing 'at'");
-    const double at = number(key["at"], where + ": key: at");
+    const double at = number(field(key, "at", where), where + ": key: at");
     const std::string kw = where + ": key at " + std::to_string(at);
     if (at < range.min || at > range.max) fail(kw + ": outside the range of '" + range.name + "'");
     if (std::abs(at - range.rest) < 1e-12) fail(kw + ": the rest value is B0 itself");
@@ -466,17 +480,17 @@ void parse_views(const Json& list, const Json& base_shape, Part& part, const std
     const bool yaw = v.contains("yaw"), pitch = v.contains("pitch");
     if (yaw == pitch) fail(where + ": view: give exactly one of 'yaw' or 'pitch'");
     ViewKey key;
-    key.angle_deg = number(v[yaw ? "yaw" : "pitch"], where + ": view angle");
+    key.angle_deg = number(field(v, yaw ? "yaw" : "pitch", where), where + ": view angle");
     if (key.angle_deg == 0) fail(where + ": view: the 0 view is the rest pose itself");
     const std::string kw = where + ": view " + (yaw ? "yaw " : "pitch ") +
                            std::to_string(static_cast<int>(key.angle_deg));
-    if (v.contains("offset")) key.offset = vec2(v["offset"], kw + ": offset");
-    if (v.contains("scale")) key.scale = vec2(v["scale"], kw + ": scale");
+    if (v.contains("offset")) key.offset = vec2(field(v, "offset", where), kw + ": offset");
+    if (v.contains("scale")) key.scale = vec2(field(v, "scale", where), kw + ": scale");
     key.depth = number_or(v, "depth", 0, kw);
     if (v.contains("shape") || v.contains("offsets")) {
       Json sub = Json::object();
-      if (v.contains("shape")) sub["shape"] = v["shape"];
-      if (v.contains("offsets")) sub["offsets"] = v["offsets"];
+      if (v.contains("shape")) sub["shape"] = field(v, "shape", where);
+      if (v.contains("offsets")) sub["offsets"] = field(v, "offsets", where);
       key.shape = key_offsets(sub, base_shape, part.base, kw);
     }
     auto& keys = yaw ? part.yaw_keys : part.pitch_keys;
@@ -571,13 +585,13 @@ Part parse_part(const Rig& rig, const Json& spec, const std::string& origin,
                 std::vector<PendingClip>& clips) {
   if (!spec.is_object()) fail(origin + ": parts: each part must be an object");
   if (!spec.contains("name")) fail(origin + ": a part has no 'name'");
-  const std::string name = str(spec["name"], origin + ": part name");
+  const std::string name = str(field(spec, "name", origin), origin + ": part name");
   const std::string where = origin + ": part '" + name + "'";
   if (rig.part_index(name) >= 0) fail(where + ": duplicate part name");
 
   if (spec.contains("mirror_of")) {
     check_keys(spec, {"name", "mirror_of"}, where);
-    const std::string of = str(spec["mirror_of"], where + ": mirror_of");
+    const std::string of = str(field(spec, "mirror_of", where), where + ": mirror_of");
     const int src = rig.part_index(of);
     if (src < 0) fail(where + ": mirror_of: no earlier part '" + of + "'");
     Part out = mirror_part(rig.parts[src], name);
@@ -599,22 +613,22 @@ Part parse_part(const Rig& rig, const Json& spec, const std::string& origin,
   Part part;
   part.name = name;
   if (!spec.contains("shape")) fail(where + ": missing 'shape'");
-  const Json& shape = spec["shape"];
+  const Json& shape = field(spec, "shape", where);
   const Outline outline = make_outline(shape, where + ": shape");
   part.base = outline.points;
   triangulate(part, outline.mesh, where);
 
   if (spec.contains("anchor") && spec.contains("anchor_of"))
     fail(where + ": give 'anchor' or 'anchor_of', not both");
-  if (spec.contains("anchor")) part.anchor = vec3(spec["anchor"], where + ": anchor");
+  if (spec.contains("anchor")) part.anchor = vec3(field(spec, "anchor", where), where + ": anchor");
   if (spec.contains("anchor_of")) {
-    const std::string of = str(spec["anchor_of"], where + ": anchor_of");
+    const std::string of = str(field(spec, "anchor_of", where), where + ": anchor_of");
     const int src = rig.part_index(of);
     if (src < 0) fail(where + ": anchor_of: no earlier part '" + of + "'");
     part.anchor = rig.parts[src].anchor;
   }
   if (spec.contains("attach")) {
-    const std::string a = str(spec["attach"], where + ": attach");
+    const std::string a = str(field(spec, "attach", where), where + ": attach");
     if (a == "body")
       part.attachment = Attachment::kBody;
     else if (a == "rigid")
@@ -625,18 +639,19 @@ Part parse_part(const Rig& rig, const Json& spec, const std::string& origin,
       fail(where + ": attach: '" + a + "' is not body, rigid or surface");
   }
   if (spec.contains("decal")) {
-    if (!spec["decal"].is_boolean()) fail(where + ": decal: expected true or false");
-    part.decal = spec["decal"].get<bool>();
+    if (!field(spec, "decal", where).is_boolean()) fail(where + ": decal: expected true or false");
+    part.decal = field(spec, "decal", where).get<bool>();
   }
 
   // Fill: a colour, a linear gradient, or none.
   part.colours.assign(part.base.size(), Rgba{0, 0, 0, 0});
-  part.filled = spec.contains("fill") && !(spec["fill"].is_string() && spec["fill"] == "none");
+  const Json* fill_spec = spec.contains("fill") ? &field(spec, "fill", where) : nullptr;
+  part.filled = fill_spec != nullptr && !(fill_spec->is_string() && *fill_spec == "none");
   if (part.filled) {
-    const Json& fill = spec["fill"];
+    const Json& fill = *fill_spec;
     if (fill.is_object()) {
       check_keys(fill, {"linear"}, where + ": fill");
-      const Json& lin = fill["linear"];
+      const Json& lin = field(fill, "linear", where + ": fill");
       check_keys(lin, {"from", "to", "colours"}, where + ": fill linear");
       const Vec2 from = vec2(lin.value("from", Json()), where + ": fill linear: from");
       const Vec2 to = vec2(lin.value("to", Json()), where + ": fill linear: to");
@@ -659,7 +674,7 @@ Part parse_part(const Rig& rig, const Json& spec, const std::string& origin,
 
   part.opacity = {-1, {0}, {1}};
   if (spec.contains("opacity")) {
-    const Json& op = spec["opacity"];
+    const Json& op = field(spec, "opacity", where);
     if (op.is_number()) {
       part.opacity.values = {std::clamp(number(op, where + ": opacity"), 0.0, 1.0)};
     } else {
@@ -684,7 +699,7 @@ Part parse_part(const Rig& rig, const Json& spec, const std::string& origin,
   }
 
   if (spec.contains("stroke")) {
-    const Json& s = spec["stroke"];
+    const Json& s = field(spec, "stroke", where);
     check_keys(s, {"colour", "width", "closed", "from", "to"}, where + ": stroke");
     Stroke stroke;
     stroke.colour = colour(s.value("colour", Json()), where + ": stroke colour");
@@ -694,8 +709,9 @@ Part parse_part(const Rig& rig, const Json& spec, const std::string& origin,
     stroke.to = count_or(s, "to", outline.stroke_to, where + ": stroke");
     stroke.closed = outline.stroke_closed;
     if (s.contains("closed")) {
-      if (!s["closed"].is_boolean()) fail(where + ": stroke: closed: expected true or false");
-      stroke.closed = s["closed"].get<bool>();
+      if (!field(s, "closed", where).is_boolean())
+        fail(where + ": stroke: closed: expected true or false");
+      stroke.closed = field(s, "closed", where).get<bool>();
     }
     const int n = static_cast<int>(part.base.size());
     if (stroke.from < 0 || stroke.to > n || stroke.to - stroke.from < 2)
@@ -705,7 +721,7 @@ Part parse_part(const Rig& rig, const Json& spec, const std::string& origin,
   }
 
   if (spec.contains("blendshapes")) {
-    const Json& list = spec["blendshapes"];
+    const Json& list = field(spec, "blendshapes", where);
     if (!list.is_array()) fail(where + ": blendshapes: expected a list");
     for (const auto& b : list)
       part.blendshapes.push_back(
@@ -713,9 +729,10 @@ Part parse_part(const Rig& rig, const Json& spec, const std::string& origin,
   }
   part.yaw_keys = {ViewKey{}};
   part.pitch_keys = {ViewKey{}};
-  if (spec.contains("views")) parse_views(spec["views"], shape, part, where);
+  if (spec.contains("views")) parse_views(field(spec, "views", where), shape, part, where);
   if (spec.contains("clip"))
-    clips.push_back({static_cast<int>(rig.parts.size()), str(spec["clip"], where + ": clip")});
+    clips.push_back(
+        {static_cast<int>(rig.parts.size()), str(field(spec, "clip", where), where + ": clip")});
   if (!part.filled && !part.stroke) fail(where + ": neither a fill nor a stroke: nothing to draw");
   return part;
 }
@@ -752,11 +769,11 @@ void parse_params(Rig& rig, const Json* declared, const std::string& origin) {
 
 Rig parse(const Json& root, const std::string& origin) {
   check_keys(root, {"format", "version", "name", "head", "parameters", "parts", "comment"}, origin);
-  if (!root.contains("format") || root["format"] != kRigFormatName)
+  if (!root.contains("format") || field(root, "format", origin) != kRigFormatName)
     fail(origin + ": not a rig file ('format' must be \"" + std::string(kRigFormatName) + "\")");
-  if (!root.contains("version") || !root["version"].is_number_integer())
+  if (!root.contains("version") || !field(root, "version", origin).is_number_integer())
     fail(origin + ": missing integer 'version'");
-  const int version = root["version"].get<int>();
+  const int version = field(root, "version", origin).get<int>();
   if (version != kRigFormatVersion)
     fail(origin + ": rig format version " + std::to_string(version) +
          " is not supported (this "
@@ -764,23 +781,27 @@ Rig parse(const Json& root, const std::string& origin) {
          std::to_string(kRigFormatVersion) + ")");
   Rig rig;
   rig.origin = origin;
-  rig.name = root.contains("name") ? str(root["name"], origin + ": name") : origin;
+  rig.name = root.contains("name") ? str(field(root, "name", origin), origin + ": name") : origin;
   if (root.contains("head")) {
-    const Json& h = root["head"];
+    const Json& h = field(root, "head", origin);
     const std::string where = origin + ": head";
     check_keys(h, {"radii", "surface_depth", "neck_pivot", "max_yaw_deg", "max_pitch_deg"}, where);
-    if (h.contains("radii")) rig.head_radii = vec2(h["radii"], where + ": radii");
+    if (h.contains("radii")) rig.head_radii = vec2(field(h, "radii", where), where + ": radii");
     if (rig.head_radii.x <= 0 || rig.head_radii.y <= 0) fail(where + ": radii must be positive");
     rig.surface_depth = number_or(h, "surface_depth", rig.surface_depth, where);
-    if (h.contains("neck_pivot")) rig.neck_pivot = vec2(h["neck_pivot"], where + ": neck_pivot");
+    if (h.contains("neck_pivot"))
+      rig.neck_pivot = vec2(field(h, "neck_pivot", where), where + ": neck_pivot");
     rig.max_yaw_deg = number_or(h, "max_yaw_deg", rig.max_yaw_deg, where);
     rig.max_pitch_deg = number_or(h, "max_pitch_deg", rig.max_pitch_deg, where);
   }
-  parse_params(rig, root.contains("parameters") ? &root["parameters"] : nullptr, origin);
-  if (!root.contains("parts") || !root["parts"].is_array() || root["parts"].empty())
+  parse_params(rig, root.contains("parameters") ? &field(root, "parameters", origin) : nullptr,
+               origin);
+  if (!root.contains("parts") || !field(root, "parts", origin).is_array() ||
+      field(root, "parts", origin).empty())
     fail(origin + ": needs a non-empty list 'parts'");
   std::vector<PendingClip> clips;
-  for (const auto& spec : root["parts"]) rig.parts.push_back(parse_part(rig, spec, origin, clips));
+  for (const auto& spec : field(root, "parts", origin))
+    rig.parts.push_back(parse_part(rig, spec, origin, clips));
   for (const auto& c : clips) {
     const std::string where = origin + ": part '" + rig.parts[c.part].name + "'";
     const int target = rig.part_index(c.target);
@@ -815,24 +836,21 @@ int Rig::part_index(std::string_view name) const {
 }
 
 Result<Rig> parse_rig(std::string_view json_text, const std::string& origin) {
+  Result<Json> root = parse_json(json_text, origin);
+  if (!root.ok()) return root.error();
   try {
-    const Json root = Json::parse(json_text);
-    return parse(root, origin);
+    return parse(root.value(), origin);
   } catch (const LoadError& e) {
     return Error{e.message};
-  } catch (const Json::parse_error& e) {
-    return Error{origin + ": not valid JSON (" + e.what() + ")"};
   } catch (const std::exception& e) {
     return Error{origin + ": " + e.what()};
   }
 }
 
 Result<Rig> load_rig(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{path + ": cannot open the rig file"};
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_rig(text.str(), path);
+  Result<std::string> text = read_regular_file(path, kMaxRigBytes, "rig file");
+  if (!text.ok()) return text.error();
+  return parse_rig(text.value(), path);
 }
 
 std::string builtin_rig_path(std::string_view name) {

@@ -14,11 +14,14 @@ target_link_libraries(toonface_daemon
 include(GNUInstallDirs)
 file(RELATIVE_PATH TOONFACE_MODELS_FROM_BINDIR "${CMAKE_INSTALL_FULL_BINDIR}"
      "${CMAKE_INSTALL_FULL_DATADIR}/toonface/models")
-set_property(SOURCE config.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+set(TOONFACE_CONFIG_DEFINITIONS
   TOONFACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TOONFACE_BUILD_DIR="${PROJECT_BINARY_DIR}"
   TOONFACE_MODELS_FROM_BINDIR="${TOONFACE_MODELS_FROM_BINDIR}"
   TOONFACE_INSTALLED_MODELS_DIR="${CMAKE_INSTALL_FULL_DATADIR}/toonface/models")
+set_property(SOURCE config.cpp APPEND PROPERTY COMPILE_DEFINITIONS ${TOONFACE_CONFIG_DEFINITIONS})
+# tests/ builds config.cpp on its own too (test_config).
+set(TOONFACE_CONFIG_DEFINITIONS ${TOONFACE_CONFIG_DEFINITIONS} PARENT_SCOPE)
 
 # `run`'s config when --config is not given: where `cmake --install` puts it
 # for the configured prefix.

@@ -4,8 +4,8 @@
 
 namespace toonface::daemon {
 
-SourceOpener make_source_opener(const InputConfig& input, bool realtime) {
-  return [input, realtime]() -> Result<std::unique_ptr<io::FrameSource>> {
+SourceOpener make_source_opener(const InputConfig& input, const io::FileSourceOptions& file) {
+  return [input, file]() -> Result<std::unique_ptr<io::FrameSource>> {
     constexpr std::string_view kV4l2 = "v4l2:";
     if (input.source.starts_with(kV4l2)) {
       io::V4l2SourceOptions options;
@@ -15,7 +15,7 @@ SourceOpener make_source_opener(const InputConfig& input, bool realtime) {
       options.timeout_ms = input.timeout_ms;
       return io::open_v4l2_source(input.source.substr(kV4l2.size()), options);
     }
-    return io::open_file_source(input.source, io::FileSourceOptions{.realtime = realtime});
+    return io::open_file_source(input.source, file);
   };
 }
 
@@ -65,9 +65,11 @@ tracker::TrackerSettings tracker_settings(const TrackerConfig& tracker) {
   return settings;
 }
 
-Result<PipelineParts> assemble_pipeline(const Config& config, bool realtime_input) {
+Result<PipelineParts> assemble_pipeline(const Config& config,
+                                        const io::FileSourceOptions& file_input) {
+  const bool realtime_input = file_input.realtime;
   PipelineParts parts;
-  parts.reopen = make_source_opener(config.input, realtime_input);
+  parts.reopen = make_source_opener(config.input, file_input);
   auto source = parts.reopen();
   if (!source.ok()) return source.error();
   parts.source = std::move(source.value());

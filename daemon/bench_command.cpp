@@ -120,14 +120,14 @@ int run_bench(const BenchArgs& args) {
   config = validated.value().config;
 
   // Stage by stage, sequentially, each frame through every stage.
-  auto parts = assemble_pipeline(config, false);
+  auto parts = assemble_pipeline(config, io::FileSourceOptions{});
   if (!parts.ok()) {
     print_error(parts.error().message);
     return kExitFailure;
   }
   PipelineParts& p = parts.value();
   const io::SourceInfo info = p.source->info();
-  io::FramePool pool(2, static_cast<std::size_t>(info.width_px) * info.height_px * 3);
+  io::FramePool pool(2, io::bgr24_frame_bytes(info.width_px, info.height_px));
   StageTimes decode, detect, flow, landmarks, estimate, track, render, encode;
   avatar::Mapper mapper(mapper_settings(config.avatar));
   cv::Mat gray;
@@ -175,7 +175,7 @@ int run_bench(const BenchArgs& args) {
   parts = Error{"consumed"};  // release the GL context and sinks before the next run
 
   // End to end: the real threaded pipeline, replay as fast as possible.
-  auto e2e_parts = assemble_pipeline(config, false);
+  auto e2e_parts = assemble_pipeline(config, io::FileSourceOptions{});
   if (!e2e_parts.ok()) {
     print_error(e2e_parts.error().message);
     return kExitFailure;

@@ -11,7 +11,7 @@ Result<ClipFrames> read_clip(const std::string& path, ClipPixels pixels) {
   auto source = io::open_file_source(path, io::FileSourceOptions{});
   if (!source.ok()) return source.error();
   const io::SourceInfo& info = source.value()->info();
-  io::FramePool pool(2, static_cast<std::size_t>(info.width_px) * info.height_px * 3);
+  io::FramePool pool(2, io::bgr24_frame_bytes(info.width_px, info.height_px));
   ClipFrames clip;
   clip.fps = info.fps;
   for (;;) {

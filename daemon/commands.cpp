@@ -51,20 +51,6 @@ void log_report(const PipelineReport& r) {
                  r.frames_track_failed);
 }
 
-// A file that ends well before the duration its header announces was cut
-// short: FFmpeg often reads such a file to a "clean" end, so say it here.
-std::optional<Error> check_complete(const std::string& input, double announced_s, double source_fps,
-                                    const PipelineReport& report) {
-  if (announced_s <= 0 || report.frames_captured == 0) return std::nullopt;
-  const double slack_s = std::max(0.5, source_fps > 0 ? 3.0 / source_fps : 0.5);
-  if (report.last_capture_time_s + slack_s >= announced_s) return std::nullopt;
-  char text[160];
-  std::snprintf(text, sizeof text,
-                "stream ends at %.2f s of the %.2f s its header announces (truncated or corrupt)",
-                report.last_capture_time_s, announced_s);
-  return Error{input + ": " + text};
-}
-
 std::unique_ptr<tracker::FaceTracker> create_tracker_or_report(const Config& config) {
   auto created = tracker::FaceTracker::create(tracker_settings(config.tracker));
   if (!created.ok()) {
@@ -203,20 +189,16 @@ int run_replay(const ReplayArgs& args) {
   }
 
   PipelineControl control;
-  std::atomic<bool> interrupted{false};
-  SignalWatcher signals(
-      [&] {
-        interrupted = true;
-        control.stop = true;
-      },
-      {});
+  SignalWatcher signals([&] { control.stop = true; }, {});
 
-  auto parts = assemble_pipeline(config, args.realtime);
+  // A cut file, or one without frames, is the source's error at its end
+  // (io::FileSourceOptions::require_complete), as in track-video.
+  auto parts = assemble_pipeline(
+      config, io::FileSourceOptions{.realtime = args.realtime, .require_complete = true});
   if (!parts.ok()) {
     print_error(parts.error().message);
     return kExitFailure;
   }
-  const io::SourceInfo info = parts.value().source->info();
   PipelineOptions options;
   options.pacing = args.realtime ? Pacing::kRealtime : Pacing::kAsFastAsPossible;
   options.output_fps = config.output.fps;
@@ -260,12 +242,8 @@ int run_replay(const ReplayArgs& args) {
     print_error(report.source_error->message);
     return kExitFailure;
   }
-  // Stopped by a signal, the output is finalized but short, by request.
-  if (interrupted.load()) return report.sink_errors == 0 ? kExitOk : kExitFailure;
-  if (auto incomplete = check_complete(args.input, info.duration_s, info.fps, report)) {
-    print_error(incomplete->message);
-    return kExitFailure;
-  }
+  // Stopped by a signal, the output is finalized but short, by request (the
+  // source never reached its end, where it checks it was complete).
   return report.sink_errors == 0 ? kExitOk : kExitFailure;
 }
 
@@ -357,7 +335,9 @@ int run_daemon(const RunArgs& args) {
   };
 
   for (;;) {
-    auto parts = assemble_pipeline(config, config.input.realtime);
+    // A file input may loop, and ends the daemon at its end: never an error.
+    auto parts = assemble_pipeline(config, io::FileSourceOptions{.realtime = config.input.realtime,
+                                                                 .require_complete = false});
     if (!parts.ok()) {
       print_error(parts.error().message);
       return kExitFailure;
@@ -417,7 +397,7 @@ int run_track_image(const TrackImageArgs& args) {
 int run_track_video(const TrackVideoArgs& args) {
   const std::optional<Config> config = config_or_report(args.config_path);
   if (!config) return kExitUsage;
-  auto source = io::open_file_source(args.input, io::FileSourceOptions{});
+  auto source = io::open_file_source(args.input, io::FileSourceOptions{.require_complete = true});
   if (!source.ok()) {
     print_error(source.error().message);
     return kExitFailure;
@@ -425,7 +405,7 @@ int run_track_video(const TrackVideoArgs& args) {
   auto face_tracker = create_tracker_or_report(*config);
   if (!face_tracker) return kExitFailure;
   const io::SourceInfo& info = source.value()->info();
-  io::FramePool pool(2, static_cast<std::size_t>(info.width_px) * info.height_px * 3);
+  io::FramePool pool(2, io::bgr24_frame_bytes(info.width_px, info.height_px));
   cv::Mat gray;
   for (;;) {
     auto read = source.value()->read(pool);

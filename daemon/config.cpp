@@ -3,17 +3,16 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <optional>
 #include <set>
 #include <sstream>
 #include <utility>
 
+#include "common/file_read.hpp"
 #include "daemon/io/sink.hpp"
+#include "daemon/toml_guard.hpp"
 
 namespace toonface::daemon {
 namespace {
@@ -69,6 +68,11 @@ class TableReader {
       for (; array != nullptr && array->size() == 4 && n < 4; ++n) {
         auto v = (*array)[n].value_exact<std::int64_t>();
         if (!v) break;
+        // Range-checked here, not narrowed: 4294967344 must not become 48.
+        if (!(*v >= 0 && *v <= 255)) {
+          fail(key, "components must be 0..255 (got " + std::to_string(*v) + ")");
+          return fallback;
+        }
         values[n] = static_cast<int>(*v);
       }
       if (n == 4) return values;
@@ -189,13 +193,16 @@ Result<AvatarMapConfig> read_avatar_map(const toml::table* table, const std::str
   return map;
 }
 
-// "PATH: no such file", or why it cannot be looked at (a folder without
-// permission): never an exception, since a reload validates on the signal
-// thread.
-std::optional<std::string> missing_file(const std::string& path) {
+// Why the file at `path` cannot be read: "PATH: no such file", or that it is
+// a folder, a FIFO or a device, or too big (common/file_read.hpp). Never an
+// exception, since a reload validates on the signal thread.
+std::optional<std::string> unreadable_file(const std::string& path, std::uintmax_t max_bytes,
+                                           std::string_view what) {
   std::error_code ec;
-  if (fs::exists(path, ec)) return std::nullopt;
-  return path + ": " + (ec ? ec.message() : "no such file");
+  if (!fs::exists(path, ec)) return path + ": " + (ec ? ec.message() : "no such file");
+  if (Status file = check_regular_file(path, max_bytes, what); !file.ok())
+    return file.error().message;
+  return std::nullopt;
 }
 
 }  // namespace
@@ -283,11 +290,19 @@ Result<LoadedConfig> validate_config(Config config, const std::string& origin) {
   if (out.fps < 1 || out.fps > 120) return Error{key_error(origin, "output.fps", "must be 1..120")};
   if (out.targets.empty())
     return Error{key_error(origin, "output.targets", "needs at least one output URL")};
-  for (const auto& target : out.targets) {
+  for (std::size_t i = 0; i < out.targets.size(); ++i) {
+    const std::string& target = out.targets[i];
     if (auto spec = io::parse_output_url(target); !spec.ok())
       return Error{key_error(origin, "output.targets", spec.error().message)};
     if (target.starts_with("rtp://") && out.sdp_path.empty())
       return Error{key_error(origin, "output.sdp", "required for the rtp:// target " + target)};
+    // Two sinks on one file or device would write over each other; an
+    // output on the input would destroy it.
+    if (std::find(out.targets.begin(), out.targets.begin() + static_cast<std::ptrdiff_t>(i),
+                  target) != out.targets.begin() + static_cast<std::ptrdiff_t>(i))
+      return Error{key_error(origin, "output.targets", target + " is given twice")};
+    if (target == in.source)
+      return Error{key_error(origin, "output.targets", target + " is also the input")};
   }
   if (out.bitrate_kbps < 100 || out.bitrate_kbps > 50000)
     return Error{key_error(origin, "output.bitrate_kbps", "must be 100..50000")};
@@ -316,15 +331,22 @@ Result<LoadedConfig> validate_config(Config config, const std::string& origin) {
     return Error{key_error(origin, "tracker.min_confidence", "must be in [0, 1)")};
   if (tr.neutral_pose_frames < 0 || tr.neutral_pose_frames > 10000)
     return Error{key_error(origin, "tracker.neutral_pose_frames", "must be 0..10000")};
-  for (const auto& [key, path] : {std::pair{"tracker.shape_model", tr.shape_model_path},
-                                  {"tracker.pose_model", tr.pose_model_path},
-                                  {"tracker.smile_model", tr.smile_model_path},
-                                  {"tracker.emotion_model", tr.emotion_model_path},
-                                  {"tracker.pdm_model", tr.pdm_model_path},
-                                  {"tracker.face3d_model", tr.face3d_model_path},
-                                  {"tracker.box_mapping", tr.box_mapping_path}}) {
+  struct ModelFile {
+    const char* key;
+    const std::string& path;
+    std::uintmax_t max_bytes;
+  };
+  for (const auto& [key, path, max_bytes] :
+       {ModelFile{"tracker.shape_model", tr.shape_model_path, kMaxDlibModelBytes},
+        {"tracker.pose_model", tr.pose_model_path, kMaxJsonModelBytes},
+        {"tracker.smile_model", tr.smile_model_path, kMaxJsonModelBytes},
+        {"tracker.emotion_model", tr.emotion_model_path, kMaxJsonModelBytes},
+        {"tracker.pdm_model", tr.pdm_model_path, kMaxJsonModelBytes},
+        {"tracker.face3d_model", tr.face3d_model_path, kMaxJsonModelBytes},
+        {"tracker.box_mapping", tr.box_mapping_path, kMaxJsonModelBytes}}) {
     if (path.empty()) return Error{key_error(origin, key, "must not be empty")};
-    if (auto missing = missing_file(path)) return Error{key_error(origin, key, *missing)};
+    if (auto bad = unreadable_file(path, max_bytes, "model file"))
+      return Error{key_error(origin, key, *bad)};
   }
 
   AvatarConfig& av = config.avatar;
@@ -348,7 +370,8 @@ Result<LoadedConfig> validate_config(Config config, const std::string& origin) {
   // A bare name is one of the shipped rigs.
   if (av.rig.find('/') == std::string::npos && !av.rig.ends_with(".json"))
     av.rig = (fs::path(default_models_dir()) / "rigs" / (av.rig + ".json")).string();
-  if (auto missing = missing_file(av.rig)) return Error{key_error(origin, "avatar.rig", *missing)};
+  if (auto bad = unreadable_file(av.rig, kMaxRigBytes, "rig file"))
+    return Error{key_error(origin, "avatar.rig", *bad)};
 
   static const std::set<std::string> levels = {"trace", "debug", "info", "warn", "error"};
   if (!levels.contains(config.log.level))
@@ -360,6 +383,10 @@ Result<LoadedConfig> validate_config(Config config, const std::string& origin) {
 
 Result<LoadedConfig> parse_config(const std::string& toml_text, const std::string& origin,
                                   const std::string& base_dir) {
+  if (const auto hazard = find_toml_hazard(toml_text)) {
+    return Error{origin + ":" + std::to_string(hazard->line) + ":" +
+                 std::to_string(hazard->column) + ": " + hazard->problem};
+  }
   toml::table root;
   try {
     root = toml::parse(toml_text, origin);
@@ -471,12 +498,11 @@ Result<LoadedConfig> parse_config(const std::string& toml_text, const std::strin
 }
 
 Result<LoadedConfig> load_config(const std::string& path) {
-  std::ifstream file(path);
-  if (!file) return Error{path + ": cannot read the config file: " + std::strerror(errno)};
-  std::stringstream text;
-  text << file.rdbuf();
-  const auto base = fs::absolute(path).parent_path().string();
-  return parse_config(text.str(), path, base);
+  Result<std::string> text = read_regular_file(path, kMaxConfigBytes, "config file");
+  if (!text.ok()) return text.error();
+  std::error_code ec;
+  const auto base = fs::absolute(path, ec).parent_path().string();
+  return parse_config(text.value(), path, base);
 }
 
 }  // namespace toonface::daemon

@@ -39,8 +39,8 @@ void capture_loop(std::unique_ptr<io::FrameSource> source, const SourceOpener& r
                   const PipelineOptions& options, PipelineControl& control,
                   LatestSlot<io::Frame>& frames, StreamEnd& end, CaptureResult& result) {
   auto make_pool = [](const io::SourceInfo& info) {
-    return std::make_unique<io::FramePool>(
-        kPoolFrames, static_cast<std::size_t>(info.width_px) * info.height_px * 3);
+    return std::make_unique<io::FramePool>(kPoolFrames,
+                                           io::bgr24_frame_bytes(info.width_px, info.height_px));
   };
   std::unique_ptr<io::FramePool> pool = make_pool(source->info());
   // Frame times keep rising across reopens, so the tracker and render loop

@@ -45,6 +45,14 @@ if(TARGET test_pipeline)
   target_sources(test_pipeline PRIVATE
     ${PROJECT_SOURCE_DIR}/daemon/pipeline.cpp ${PROJECT_SOURCE_DIR}/avatar/mapper.cpp)
 endif()
+# The config loader and its TOML guard built from their own sources, so the
+# ASan/UBSan build (scripts/test.sh) need not compile the rest of the daemon.
+toonface_test_folder(config toonface_io tomlplusplus::tomlplusplus)
+if(TARGET test_config)
+  target_sources(test_config PRIVATE
+    ${PROJECT_SOURCE_DIR}/daemon/config.cpp ${PROJECT_SOURCE_DIR}/daemon/toml_guard.cpp)
+  target_compile_definitions(test_config PRIVATE ${TOONFACE_CONFIG_DEFINITIONS})
+endif()
 toonface_test_folder(integration nlohmann_json::nlohmann_json)
 add_dependencies(test_integration toonface)
 # install_test.cpp runs `cmake --install` of this build into temp folders.

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "common/check.hpp"
+#include "common/file_read.hpp"
 #include "tracker/model_cache.hpp"
 
 namespace toonface::tracker {
@@ -37,7 +38,8 @@ dlib::frontal_face_detector decode_or_read_cache() {
   const std::optional<std::filesystem::path> dir = model_cache_dir();
   const std::optional<std::filesystem::path> file =
       dir ? std::optional(*dir / "dlib_frontal_face_detector.dat") : std::nullopt;
-  if (file) {
+  // Anything but a regular file (a FIFO would block) is no cache.
+  if (file && check_regular_file(file->string(), kMaxDlibModelBytes, "cache file").ok()) {
     std::ifstream in(*file, std::ios::binary);
     std::string header(sizeof kCacheHeader, '\0');
     if (in.read(header.data(), static_cast<std::streamsize>(header.size())) &&

@@ -18,6 +18,7 @@
 #include <type_traits>
 
 #include "common/check.hpp"
+#include "common/file_read.hpp"
 #include "tracker/model_cache.hpp"
 
 namespace toonface::tracker {
@@ -151,6 +152,8 @@ struct LandmarkFitter::Impl {
 
   // True when `file` is a complete, consistent pack of exactly `st`.
   bool load_pack(const fs::path& file, const SourceStamp& st) {
+    // Anything but a regular file (a FIFO would block) is no cache.
+    if (!check_regular_file(file.string(), kMaxDlibModelBytes, "cache file").ok()) return false;
     std::ifstream in(file, std::ios::binary);
     char magic[sizeof kPackMagic] = {};
     std::uint32_t version = 0;
@@ -293,10 +296,10 @@ LandmarkFitter::LandmarkFitter(LandmarkFitter&&) noexcept = default;
 LandmarkFitter& LandmarkFitter::operator=(LandmarkFitter&&) noexcept = default;
 
 Result<LandmarkFitter> LandmarkFitter::load(const std::string& model_path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(model_path, ec)) {
-    return Error{model_path + ": shape predictor model file not found"};
-  }
+  if (Status file =
+          check_regular_file(model_path, kMaxDlibModelBytes, "shape predictor model file");
+      !file.ok())
+    return file.error();
   const std::optional<SourceStamp> stamp = stamp_of(model_path);
   const std::optional<fs::path> dir = model_cache_dir();
   const std::optional<fs::path> cached =

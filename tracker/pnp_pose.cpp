@@ -6,6 +6,7 @@
 #include <opencv2/calib3d.hpp>
 #include <vector>
 
+#include "common/json_file.hpp"
 #include "tracker/pose_reference.hpp"
 
 namespace toonface::tracker {
@@ -92,10 +93,10 @@ HeadPose estimate_pose_pnp(const FaceModel3d& model, const Landmarks& landmarks,
 }
 
 Result<FaceModel3d> load_face_model_3d(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return Error{path + ": cannot open 3D face model file"};
+  Result<json> parsed = read_json_file(path, kMaxJsonModelBytes, "3D face model file");
+  if (!parsed.ok()) return parsed.error();
   try {
-    const json doc = json::parse(in);
+    const json& doc = parsed.value();
     if (!doc.is_object() || !doc.contains("format"))
       return Error{path + ": not a 3D face model (no \"format\" key)"};
     const std::string format = doc.at("format").get<std::string>();

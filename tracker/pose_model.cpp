@@ -4,6 +4,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/json_file.hpp"
+
 namespace toonface::tracker {
 namespace {
 
@@ -12,14 +14,9 @@ using nlohmann::json;
 }  // namespace
 
 Result<PoseModel> load_pose_model(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return Error{path + ": cannot open pose model file"};
-  json doc;
-  try {
-    doc = json::parse(in);
-  } catch (const json::exception& e) {
-    return Error{path + ": not a JSON pose model (" + e.what() + ")"};
-  }
+  Result<json> parsed = read_json_file(path, kMaxJsonModelBytes, "pose model file");
+  if (!parsed.ok()) return parsed.error();
+  const json doc = std::move(parsed).value();
   try {
     if (!doc.is_object() || !doc.contains("format")) {
       return Error{path + std::string(": not a pose model (no \"format\" key)")};

@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/json_file.hpp"
+
 namespace toonface::tracker {
 namespace {
 
@@ -285,14 +287,9 @@ Result<std::vector<Landmarks>> read_pts_folders(const std::vector<std::string>& 
 }
 
 Result<PointDistributionModel> load_pdm(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return Error{path + ": cannot open shape model file"};
-  json doc;
-  try {
-    doc = json::parse(in);
-  } catch (const json::exception& e) {
-    return Error{path + ": not a JSON shape model (" + std::string(e.what()) + ")"};
-  }
+  Result<json> parsed = read_json_file(path, kMaxJsonModelBytes, "shape model file");
+  if (!parsed.ok()) return parsed.error();
+  const json doc = std::move(parsed).value();
   try {
     if (!doc.is_object() || !doc.contains("format"))
       return Error{path + ": not a shape model (no \"format\" key)"};

@@ -7,6 +7,7 @@
 #include <opencv2/objdetect.hpp>
 
 #include "common/check.hpp"
+#include "common/json_file.hpp"
 #include "tracker/detector.hpp"
 
 namespace toonface::tracker {
@@ -142,10 +143,10 @@ std::vector<StillCandidate> StillDetector::detect(const cv::Mat& gray, int stage
 }
 
 Result<BoxMappings> load_box_mappings(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return Error{path + ": cannot open box mapping file"};
+  Result<json> parsed = read_json_file(path, kMaxJsonModelBytes, "box mapping file");
+  if (!parsed.ok()) return parsed.error();
   try {
-    const json doc = json::parse(in);
+    const json& doc = parsed.value();
     if (!doc.is_object() || !doc.contains("format"))
       return Error{path + ": not a box mapping (no \"format\" key)"};
     const std::string format = doc.at("format").get<std::string>();

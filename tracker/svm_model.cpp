@@ -9,15 +9,31 @@
 #include <sstream>
 
 #include "common/check.hpp"
+#include "tracker/libsvm_text.hpp"
 
 namespace toonface::tracker {
 
 struct SvmModel::Storage {
-  svm_model* model = nullptr;
-  // A trained model's support vectors point into the training nodes.
+  // What prediction reads: `trained`, or `parsed`.
+  const svm_model* model = nullptr;
+  // From svm_train (libsvm's allocations); its support vectors point into
+  // the training nodes.
+  svm_model* trained = nullptr;
   std::vector<svm_node> training_nodes;
+  // Built by from_text from checked text, pointing into the vectors below
+  // (never svm_load_model, which trusts what it reads).
+  svm_model parsed{};
+  std::vector<svm_node> nodes;
+  std::vector<svm_node*> vectors;
+  std::vector<std::vector<double>> coef;
+  std::vector<double*> coef_rows;
+  LibsvmModelText text;
+
+  Storage() = default;
+  Storage(const Storage&) = delete;
+  Storage& operator=(const Storage&) = delete;
   ~Storage() {
-    if (model != nullptr) svm_free_and_destroy_model(&model);
+    if (trained != nullptr) svm_free_and_destroy_model(&trained);
   }
 };
 
@@ -134,19 +150,53 @@ SvmModel SvmModel::train(const std::vector<std::vector<float>>& features,
   p.probability = params.probability ? 1 : 0;
   const char* invalid = svm_check_parameter(&problem, &p);
   TOONFACE_CHECK(invalid == nullptr, std::string("libsvm parameters: ") + (invalid ? invalid : ""));
-  storage->model = svm_train(&problem, &p);
+  storage->trained = svm_train(&problem, &p);
+  storage->model = storage->trained;
   // svm_train copies the parameters but keeps pointers into the nodes only.
   return SvmModel(std::move(storage));
 }
 
-Result<SvmModel> SvmModel::from_text(const std::string& text, const std::string& source) {
-  MemoryFile file;
-  if (!file.ok() || !file.write_all(text))
-    return Error{source + ": cannot buffer the libsvm model"};
+Result<SvmModel> SvmModel::from_text(const std::string& text, const std::string& source,
+                                     int feature_count) {
+  Result<LibsvmModelText> parsed = parse_libsvm_text(text, feature_count);
+  if (!parsed.ok()) return Error{source + ": the embedded libsvm model: " + parsed.error().message};
   auto storage = std::make_shared<Storage>();
-  storage->model = svm_load_model(file.path().c_str());
-  if (storage->model == nullptr)
-    return Error{source + ": the embedded libsvm model does not parse"};
+  storage->text = std::move(parsed).value();
+  const LibsvmModelText& t = storage->text;
+  const std::size_t count = t.support_vector_count();
+  const std::size_t k = static_cast<std::size_t>(t.class_count);
+  // Each support vector's features, then index -1 (libsvm's end mark).
+  storage->nodes.reserve(t.index.size() + count);
+  std::vector<std::size_t> starts;
+  for (std::size_t v = 0; v < count; ++v) {
+    starts.push_back(storage->nodes.size());
+    for (std::size_t i = t.first[v]; i < t.first[v + 1]; ++i)
+      storage->nodes.push_back({t.index[i], t.value[i]});
+    storage->nodes.push_back({-1, 0});
+  }
+  for (std::size_t start : starts) storage->vectors.push_back(&storage->nodes[start]);
+  storage->coef.assign(k - 1, std::vector<double>(count));
+  for (std::size_t v = 0; v < count; ++v)
+    for (std::size_t c = 0; c + 1 < k; ++c) storage->coef[c][v] = t.coef[v * (k - 1) + c];
+  for (auto& row : storage->coef) storage->coef_rows.push_back(row.data());
+
+  svm_model& m = storage->parsed;
+  m.param.svm_type = C_SVC;
+  m.param.kernel_type = t.rbf ? RBF : LINEAR;
+  m.param.gamma = t.gamma;
+  m.nr_class = t.class_count;
+  m.l = static_cast<int>(count);
+  m.SV = storage->vectors.data();
+  m.sv_coef = storage->coef_rows.data();
+  // libsvm's prediction only reads through these pointers.
+  m.rho = const_cast<double*>(t.rho.data());
+  m.label = const_cast<int*>(t.labels.data());
+  m.nSV = const_cast<int*>(t.per_class.data());
+  m.probA = t.prob_a.empty() ? nullptr : const_cast<double*>(t.prob_a.data());
+  m.probB = t.prob_b.empty() ? nullptr : const_cast<double*>(t.prob_b.data());
+  m.sv_indices = nullptr;
+  m.free_sv = 0;
+  storage->model = &m;
   return SvmModel(std::move(storage));
 }
 
@@ -207,7 +257,7 @@ SvmModel SvmModel::collapsed_linear(int dims) const {
   text << "\nnr_sv";
   for (int c = 0; c < k; ++c) text << ' ' << per_class[static_cast<size_t>(c)];
   text << "\nSV\n" << vectors.str();
-  Result<SvmModel> collapsed = from_text(text.str(), "collapsed linear model");
+  Result<SvmModel> collapsed = from_text(text.str(), "collapsed linear model", dims);
   TOONFACE_CHECK(collapsed.ok(), "collapsed linear model does not parse");
   return std::move(collapsed).value();
 }

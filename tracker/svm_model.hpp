@@ -32,8 +32,13 @@ class SvmModel {
   static SvmModel train(const std::vector<std::vector<float>>& features,
                         const std::vector<int>& labels, const SvmParams& params);
 
-  // Parses libsvm's model text. `source` names the file for errors.
-  static Result<SvmModel> from_text(const std::string& text, const std::string& source);
+  // Parses libsvm's model text (the models train() makes: C-SVC, linear or
+  // RBF), every field checked first (tracker/libsvm_text.hpp), with feature
+  // indices within 1..feature_count (0: unbounded). `source` names the file
+  // in errors: "FILE: the embedded libsvm model: line 5: rho: ...".
+  // Never hands unchecked text to libsvm; never throws.
+  static Result<SvmModel> from_text(const std::string& text, const std::string& source,
+                                    int feature_count = 0);
 
   // libsvm's model text with feature values rounded to `significant_digits`
   // (libsvm writes 8; 4 keeps standardized features well within their

@@ -5,6 +5,8 @@
 #include <iterator>
 #include <sstream>
 
+#include "common/json_file.hpp"
+
 namespace toonface::tracker {
 
 Standardizer Standardizer::fit(const std::vector<std::vector<float>>& rows) {
@@ -35,11 +37,10 @@ std::vector<float> Standardizer::apply(const std::vector<float>& x) const {
 
 Result<SvmFile> load_svm_file(const std::string& path, const std::string& format, int version,
                               const std::vector<FeatureBlock>& expected_layout) {
-  std::ifstream in(path);
-  if (!in) return Error{path + ": cannot open model file"};
-  const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
-  if (doc.is_discarded() || !doc.is_object()) return Error{path + ": not a JSON model file"};
+  Result<nlohmann::json> parsed = read_json_file(path, kMaxJsonModelBytes, "model file");
+  if (!parsed.ok()) return parsed.error();
+  nlohmann::json doc = std::move(parsed).value();
+  if (!doc.is_object()) return Error{path + ": not a JSON model file (expected an object)"};
   try {
     if (!doc.contains("format") || doc["format"] != format) {
       return Error{path + ": format " +
@@ -56,8 +57,10 @@ Result<SvmFile> load_svm_file(const std::string& path, const std::string& format
       layout.push_back({b.at("name").get<std::string>(), b.at("count").get<int>()});
     }
     const int expected = feature_count(expected_layout);
-    if (feature_count(layout) != expected) {
-      return Error{path + ": " + std::to_string(feature_count(layout)) + " features, expected " +
+    long long found = 0;  // 64 bits: a damaged file's counts must not wrap to `expected`
+    for (const FeatureBlock& b : layout) found += b.count;
+    if (found != expected) {
+      return Error{path + ": " + std::to_string(found) + " features, expected " +
                    std::to_string(expected) + " (model from another feature version)"};
     }
     for (size_t i = 0; i < layout.size() && i < expected_layout.size(); ++i) {
@@ -76,7 +79,8 @@ Result<SvmFile> load_svm_file(const std::string& path, const std::string& format
                    std::to_string(scaling.inv_std.size()) + " entries, expected " +
                    std::to_string(expected)};
     }
-    Result<SvmModel> svm = SvmModel::from_text(doc.at("libsvm_model").get<std::string>(), path);
+    Result<SvmModel> svm =
+        SvmModel::from_text(doc.at("libsvm_model").get<std::string>(), path, expected);
     if (!svm) return svm.error();
     return SvmFile{std::move(layout), std::move(scaling), std::move(svm).value(), doc.at("model")};
   } catch (const nlohmann::json::exception& e) {

@@ -1,10 +1,14 @@
 // Recorded video as a frame source: libavformat demux, libavcodec decode,
 // libswscale to BGR24.
+#include <sys/stat.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <thread>
+#include <vector>
 
 #include "common/check.hpp"
 #include "daemon/io/av_util.hpp"
@@ -28,10 +32,36 @@ constexpr int kMaxConsecutiveDecodeErrors = 8;
 // debugger pause) the clock is re-anchored instead of bursting to catch up.
 constexpr std::chrono::microseconds kMaxPacingLag{500'000};
 
+// Source times are kept within +-30 years, so sums and differences of two
+// of them never overflow, whatever a crafted file's pts say.
+constexpr std::int64_t kMaxTimeUs = 1'000'000'000'000'000;
+
 std::string format_fps(double fps) {
   char text[32];
   std::snprintf(text, sizeof(text), "%.4g", fps);
   return text;
+}
+
+// Why a frame size cannot be read, or nullopt when it is within bounds.
+std::optional<std::string> frame_size_problem(int width, int height) {
+  const std::string size = std::to_string(width) + "x" + std::to_string(height);
+  if (width < kMinFileFrameSide || height < kMinFileFrameSide)
+    return "frame size " + size + " is below " + std::to_string(kMinFileFrameSide) + "x" +
+           std::to_string(kMinFileFrameSide);
+  if (width > kMaxFileFrameSide || height > kMaxFileFrameSide ||
+      static_cast<long long>(width) * height > kMaxFileFramePixels)
+    return "frame size " + size + " is beyond 8192x4320";
+  return std::nullopt;
+}
+
+// What kind of file `mode` is, for "is a FIFO, not a video file".
+const char* special_kind(mode_t mode) {
+  if (S_ISDIR(mode)) return "a folder";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "a special file";
 }
 
 class FileSource final : public FrameSource {
@@ -41,11 +71,32 @@ class FileSource final : public FrameSource {
 
   Status open() {
     detail::quiet_libav_logging();
+    if (Status kind = check_kind(); !kind.ok()) return kind;
     AVFormatContext* raw_input = nullptr;
-    int rc = avformat_open_input(&raw_input, path_.c_str(), nullptr, nullptr);
+    // Files only, also for what a file refers to (a playlist's entries).
+    AVDictionary* open_options = nullptr;
+    av_dict_set(&open_options, "protocol_whitelist", "file", 0);
+    int rc = avformat_open_input(&raw_input, path_.c_str(), nullptr, &open_options);
+    av_dict_free(&open_options);
     if (rc < 0) return fail(av_error_string(rc));
     input_.reset(raw_input);
-    rc = avformat_find_stream_info(input_.get(), nullptr);
+    // The sizes the container declares, before probing: the probe's decoders
+    // forget a size beyond their limit (below), which would leave only "no
+    // size" to say.
+    std::vector<std::optional<std::string>> declared_problem(input_->nb_streams);
+    for (unsigned i = 0; i < input_->nb_streams; ++i) {
+      const AVCodecParameters* par = input_->streams[i]->codecpar;
+      if (par->codec_type == AVMEDIA_TYPE_VIDEO && par->width > 0 && par->height > 0)
+        declared_problem[i] = frame_size_problem(par->width, par->height);
+    }
+    // Probing decodes a frame or two: the decoders it opens refuse pictures
+    // beyond the size limit instead of allocating them (a 123 kB file of
+    // 16000x16000 frames took 4 GB).
+    std::vector<AVDictionary*> probe_options(input_->nb_streams, nullptr);
+    for (AVDictionary*& options : probe_options)
+      av_dict_set_int(&options, "max_pixels", kMaxFileFramePixels, 0);
+    rc = avformat_find_stream_info(input_.get(), probe_options.data());
+    for (AVDictionary*& options : probe_options) av_dict_free(&options);
     if (rc < 0) return fail("cannot read stream info: " + av_error_string(rc));
 
     const AVCodec* codec = nullptr;
@@ -53,6 +104,8 @@ class FileSource final : public FrameSource {
     if (rc == AVERROR_STREAM_NOT_FOUND) return fail("no video stream");
     if (rc < 0 || codec == nullptr) return fail("no decoder for the video stream");
     stream_index_ = rc;
+    if (declared_problem[static_cast<std::size_t>(stream_index_)])
+      return fail(*declared_problem[static_cast<std::size_t>(stream_index_)]);
     AVStream* stream = input_->streams[stream_index_];
     // Only the chosen video stream is demuxed; the rest (audio) is skipped
     // in the demuxer rather than decoded and thrown away.
@@ -65,11 +118,16 @@ class FileSource final : public FrameSource {
     rc = avcodec_parameters_to_context(decoder_.get(), stream->codecpar);
     if (rc < 0) return fail("bad codec parameters: " + av_error_string(rc));
     decoder_->pkt_timebase = stream->time_base;
+    // A picture bigger than the limit later in the stream is a decode error.
+    decoder_->max_pixels = kMaxFileFramePixels;
     rc = avcodec_open2(decoder_.get(), codec, nullptr);
     if (rc < 0)
       return fail(std::string("cannot open the ") + codec->name +
                   " decoder: " + av_error_string(rc));
+    // Some containers leave the size to the decoder (it reads it from the
+    // codec's own headers as it opens).
     if (decoder_->width <= 0 || decoder_->height <= 0) return fail("video stream has no size");
+    if (auto problem = frame_size_problem(decoder_->width, decoder_->height)) return fail(*problem);
 
     packet_.reset(av_packet_alloc());
     frame_.reset(av_frame_alloc());
@@ -99,7 +157,12 @@ class FileSource final : public FrameSource {
     while (true) {
       auto decoded = next_decoded_frame();
       if (!decoded.ok()) return decoded.error();
-      if (!decoded.value()) return std::optional<Frame>{};  // clean end
+      if (!decoded.value()) {
+        if (options_.require_complete) {
+          if (auto incomplete = check_complete()) return *incomplete;
+        }
+        return std::optional<Frame>{};  // clean end
+      }
 
       const std::int64_t time_us = frame_time_us();
       const std::uint64_t sequence = next_sequence_++;
@@ -115,7 +178,7 @@ class FileSource final : public FrameSource {
       Frame out;
       out.width_px = info_.width_px;
       out.height_px = info_.height_px;
-      out.stride_bytes = info_.width_px * 3;
+      out.stride_bytes = bgr24_stride_bytes(info_.width_px);
       out.format = PixelFormat::kBgr24;
       out.capture_time_us = time_us;
       out.sequence = sequence;
@@ -132,6 +195,41 @@ class FileSource final : public FrameSource {
 
  private:
   Error fail(const std::string& problem) const { return Error{path_ + ": " + problem}; }
+
+  // A regular file, or a path libavformat reports on ("No such file or
+  // directory"); never a FIFO or a device, which would block the open.
+  Status check_kind() const {
+    const char* protocol = avio_find_protocol_name(path_.c_str());
+    if (protocol != nullptr && std::string_view(protocol) != "file")
+      return fail(std::string("is a ") + protocol +
+                  ": URL; the input is a video file or a camera (v4l2:/dev/videoN)");
+    struct stat st {};
+    if (::stat(path_.c_str(), &st) != 0 || S_ISREG(st.st_mode)) return Status::success();
+    std::string problem = std::string("is ") + special_kind(st.st_mode) + ", not a video file";
+    if (S_ISCHR(st.st_mode)) problem += " (a camera is v4l2:" + path_ + ")";
+    return fail(problem);
+  }
+
+  // The clean end of a file that delivered nothing, or much less than its
+  // header announces (FileSourceOptions::require_complete).
+  std::optional<Error> check_complete() const {
+    char announced[64] = "";
+    if (info_.duration_s > 0)
+      std::snprintf(announced, sizeof announced, " (its header announces %.2f s)",
+                    info_.duration_s);
+    if (next_sequence_ == 0) return fail(std::string("no video frames") + announced);
+    if (info_.duration_s <= 0) return std::nullopt;
+    // The span of the stream's own clock, so a frame whose pts jumped (a
+    // discontinuity, see frame_time_us) does not make a whole file look cut.
+    const double span_s = static_cast<double>(max_raw_us_ - min_raw_us_) / 1e6;
+    const double slack_s = std::max(0.5, info_.fps > 0 ? 3.0 / info_.fps : 0.5);
+    if (span_s + slack_s >= info_.duration_s) return std::nullopt;
+    char text[160];
+    std::snprintf(text, sizeof text,
+                  "stream ends at %.2f s of the %.2f s its header announces (truncated or corrupt)",
+                  span_s, info_.duration_s);
+    return fail(text);
+  }
 
   // Leaves the next decoded picture in frame_; false at the clean end.
   Result<bool> next_decoded_frame() {
@@ -185,16 +283,31 @@ class FileSource final : public FrameSource {
 
   // Source clock from the best-effort pts, relative to the first frame, kept
   // strictly increasing because the tracker's filters divide by time steps.
+  // A jump beyond kMaxTimestampJumpS either way is a discontinuity: the
+  // clock goes on one frame interval after the previous frame.
   std::int64_t frame_time_us() {
     const std::int64_t pts = frame_->best_effort_timestamp;
-    std::int64_t time_us;
+    const double fps = info_.fps > 0 ? info_.fps : 30.0;
+    std::int64_t raw_us;
     if (pts == AV_NOPTS_VALUE) {
-      const double fps = info_.fps > 0 ? info_.fps : 30.0;
-      time_us = std::llround(static_cast<double>(next_sequence_) * 1e6 / fps);
+      raw_us = std::llround(static_cast<double>(next_sequence_) * 1e6 / fps);
     } else {
       if (first_pts_ == AV_NOPTS_VALUE) first_pts_ = pts;
-      time_us = av_rescale_q(pts - first_pts_, time_base_, AVRational{1, 1'000'000});
+      std::int64_t delta = 0;
+      if (__builtin_sub_overflow(pts, first_pts_, &delta))
+        delta = pts > first_pts_ ? INT64_MAX : INT64_MIN;
+      // av_rescale_q gives INT64_MIN when the result does not fit.
+      raw_us = av_rescale_q(delta, time_base_, AVRational{1, 1'000'000});
+      if (raw_us == INT64_MIN) raw_us = delta > 0 ? kMaxTimeUs : -kMaxTimeUs;
     }
+    raw_us = std::clamp(raw_us, -kMaxTimeUs, kMaxTimeUs);
+    min_raw_us_ = std::min(min_raw_us_, raw_us);
+    max_raw_us_ = std::max(max_raw_us_, raw_us);
+    constexpr auto kMaxJumpUs = static_cast<std::int64_t>(kMaxTimestampJumpS * 1e6);
+    if (last_raw_us_ && std::abs(raw_us - *last_raw_us_) > kMaxJumpUs)
+      offset_us_ = *last_time_us_ + std::llround(1e6 / fps) - raw_us;
+    last_raw_us_ = raw_us;
+    std::int64_t time_us = raw_us + offset_us_;
     if (last_time_us_ && time_us <= *last_time_us_) time_us = *last_time_us_ + 1;
     last_time_us_ = time_us;
     return time_us;
@@ -240,6 +353,12 @@ class FileSource final : public FrameSource {
   bool draining_ = false;
   int consecutive_errors_ = 0;
   std::int64_t first_pts_ = AV_NOPTS_VALUE;
+  // The stream's own clock (pts from the first frame's) of the previous
+  // frame, its extremes, and what discontinuities added to it.
+  std::optional<std::int64_t> last_raw_us_;
+  std::int64_t min_raw_us_ = 0;
+  std::int64_t max_raw_us_ = 0;
+  std::int64_t offset_us_ = 0;
   std::optional<std::int64_t> last_time_us_;
   std::optional<std::chrono::steady_clock::time_point> pace_origin_;
   std::uint64_t next_sequence_ = 0;

@@ -1,12 +1,26 @@
 #include "daemon/io/frame.hpp"
 
+#include <new>
+
 #include "common/check.hpp"
 
 namespace toonface::io {
 
+namespace {
+
+struct AlignedDelete {
+  void operator()(std::uint8_t* p) const {
+    ::operator delete[](p, std::align_val_t{kFrameAlignmentBytes});
+  }
+};
+using AlignedBuffer = std::unique_ptr<std::uint8_t[], AlignedDelete>;
+
+}  // namespace
+
 struct FrameLease::Storage {
   std::mutex mutex;
-  std::vector<std::vector<std::uint8_t>> buffers;
+  std::size_t buffer_bytes = 0;  // without the padding
+  std::vector<AlignedBuffer> buffers;
   std::vector<int> free_indices;
 };
 
@@ -54,13 +68,26 @@ void FrameLease::release() {
   size_bytes_ = 0;
 }
 
+int bgr24_stride_bytes(int width_px) {
+  TOONFACE_CHECK(width_px >= 1, "bgr24_stride_bytes needs a width");
+  return 3 * ((width_px + 15) / 16 * 16);
+}
+
+std::size_t bgr24_frame_bytes(int width_px, int height_px) {
+  TOONFACE_CHECK(height_px >= 1, "bgr24_frame_bytes needs a height");
+  return static_cast<std::size_t>(bgr24_stride_bytes(width_px)) *
+         static_cast<std::size_t>(height_px);
+}
+
 FramePool::FramePool(int buffer_count, std::size_t buffer_bytes)
     : storage_(std::make_shared<FrameLease::Storage>()) {
   TOONFACE_CHECK(buffer_count >= 1, "FramePool needs at least one buffer");
   TOONFACE_CHECK(buffer_bytes >= 1, "FramePool buffers must not be empty");
-  storage_->buffers.resize(static_cast<std::size_t>(buffer_count));
+  storage_->buffer_bytes = buffer_bytes;
   for (int i = 0; i < buffer_count; ++i) {
-    storage_->buffers[static_cast<std::size_t>(i)].resize(buffer_bytes);
+    // Zeroed, as the vectors this replaced were.
+    storage_->buffers.emplace_back(new (std::align_val_t{kFrameAlignmentBytes})
+                                       std::uint8_t[buffer_bytes + kFramePaddingBytes]());
     storage_->free_indices.push_back(buffer_count - 1 - i);
   }
 }
@@ -70,12 +97,12 @@ std::optional<FrameLease> FramePool::acquire() {
   if (storage_->free_indices.empty()) return std::nullopt;
   const int index = storage_->free_indices.back();
   storage_->free_indices.pop_back();
-  auto& buffer = storage_->buffers[static_cast<std::size_t>(index)];
-  return FrameLease(storage_, index, buffer.data(), buffer.size());
+  return FrameLease(storage_, index, storage_->buffers[static_cast<std::size_t>(index)].get(),
+                    storage_->buffer_bytes);
 }
 
 std::size_t FramePool::buffer_bytes() const {
-  return storage_->buffers.front().size();
+  return storage_->buffer_bytes;
 }
 
 int FramePool::buffer_count() const {

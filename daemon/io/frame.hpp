@@ -4,6 +4,16 @@
 // move-only loan of one buffer; it goes back to the pool when the lease is
 // destroyed. The pool's storage is shared with its leases, so a lease may
 // outlive the FramePool object that issued it.
+//
+// The sources fill them with libswscale, whose vector code converts 16
+// pixels at a time and writes whole blocks, past a row's end (measured with
+// FFmpeg 5.1: up to 45 bytes, yuv420p to BGR24 at 1 px wide). So a BGR24
+// row takes whole 16-pixel blocks (bgr24_stride_bytes): rows packed tighter
+// had a row's last block overwrite the start of the next (the 4:2:0
+// converters write two rows at a time) and the last row's ran past the
+// buffer, 42 bytes past a 2x2 frame's 12, corrupting the heap. Every buffer
+// also starts on a 64-byte boundary and has kFramePaddingBytes of writable
+// slack after its size_bytes(), for any other path that overruns.
 #pragma once
 
 #include <cstddef>
@@ -18,6 +28,15 @@
 namespace toonface::io {
 
 class FramePool;
+
+inline constexpr std::size_t kFramePaddingBytes = 256;
+inline constexpr std::size_t kFrameAlignmentBytes = 64;
+
+// The row stride of the BGR24 frames the sources deliver: whole blocks of
+// 16 pixels (3 * 16 bytes; 640 px: 1920 bytes, packed). Requires width_px >= 1.
+int bgr24_stride_bytes(int width_px);
+// What a pool buffer needs for one such frame: stride * height.
+std::size_t bgr24_frame_bytes(int width_px, int height_px);
 
 class FrameLease {
  public:
@@ -49,7 +68,8 @@ class FrameLease {
 // destroyed on any thread.
 class FramePool {
  public:
-  // Requires buffer_count >= 1 and buffer_bytes >= 1.
+  // Requires buffer_count >= 1 and buffer_bytes >= 1. Each buffer holds
+  // buffer_bytes, plus the padding above.
   FramePool(int buffer_count, std::size_t buffer_bytes);
 
   // A free buffer, or nullopt when every buffer is on loan (the caller drops

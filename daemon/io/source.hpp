@@ -25,8 +25,9 @@ class FrameSource {
   virtual ~FrameSource() = default;
   virtual const SourceInfo& info() const = 0;
 
-  // The next frame, converted to BGR24 at the source's own size, in a buffer
-  // leased from `pool` (pool.buffer_bytes() >= width*height*3).
+  // The next frame, converted to BGR24 at the source's own size, rows
+  // bgr24_stride_bytes(width) apart (daemon/io/frame.hpp), in a buffer
+  // leased from `pool` (pool.buffer_bytes() >= bgr24_frame_bytes(width, height)).
   //   value with a frame  -> a new frame
   //   value nullopt       -> clean end of stream (files only)
   //   Error               -> the source failed (corrupt data, device gone,
@@ -42,9 +43,35 @@ class FrameSource {
 struct FileSourceOptions {
   // Pace delivery at the file's own rate, as a camera would deliver it.
   bool realtime = false;
+  // At the end of the stream, read() gives an Error instead of the clean end
+  // when the file delivered no frame at all, or ended well before the
+  // duration its header announces (more than max(0.5 s, 3 frames) short:
+  // FFmpeg reads many cut files to a "clean" end). For the commands that
+  // read a file once (replay, track-video, bench, eval); the daemon's file
+  // input, which may loop, leaves it off.
+  bool require_complete = true;
 };
 
-// Errors name the file: "clip.mp4: no video stream".
+// The frame sizes a file may have (either way round): below 16x16 there is
+// no face to find, and above 8K (8192x4320) each pooled BGR24 frame would
+// take over 100 MB. Checked before anything is decoded (libavcodec is also
+// told the limit, so a stream that lies in its header cannot allocate more).
+inline constexpr int kMinFileFrameSide = 16;
+inline constexpr int kMaxFileFrameSide = 8192;
+inline constexpr long long kMaxFileFramePixels = 8192LL * 4320;
+
+// Timestamps that jump forward or back by more than this from one frame to
+// the next are a broken clock, not time that passed: the frame comes one
+// nominal frame interval after the one before. (A replay renders every
+// output tick up to the last frame's time: one pts flipped to 9308 s made
+// 41 MB of output.)
+inline constexpr double kMaxTimestampJumpS = 5.0;
+
+// Only regular files: a FIFO or a device is refused at once (reading one
+// would block for ever; a camera is "v4l2:/dev/videoN"), and only the
+// "file" protocol (no "pipe:", no network URLs). Errors name the file:
+// "clip.mp4: no video stream", "big.mkv: frame size 16000x16000 is beyond
+// 8192x4320".
 Result<std::unique_ptr<FrameSource>> open_file_source(const std::string& path,
                                                       const FileSourceOptions& options);
 

@@ -292,7 +292,7 @@ class V4l2Source final : public FrameSource {
     Frame out;
     out.width_px = width_;
     out.height_px = height_;
-    out.stride_bytes = width_ * 3;
+    out.stride_bytes = bgr24_stride_bytes(width_);
     out.format = PixelFormat::kBgr24;
     out.capture_time_us = time_us;
     out.sequence = sequence;

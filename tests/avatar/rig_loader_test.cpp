@@ -1,10 +1,13 @@
 // The rig loader: the shipped rigs load, and every kind of broken rig file
 // gives a one-line error naming the file, the part and the problem.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <string>
+#include <vector>
 
 #include "avatar/rig.hpp"
+#include "tests/support/process.hpp"
 
 namespace toonface::avatar {
 namespace {
@@ -77,8 +80,49 @@ INSTANTIATE_TEST_SUITE_P(
                {"part 'disc'", "20 vertices, B0 has 16"}},
         Broken{"a count no int holds",
                rig_with(R"({"name": "disc", "shape": {"ellipse": {"radii": [0.2, 0.2],
-                 "samples": 1e300}}, "fill": "#ff0000"})"),
+                 "samples": 1e8}}, "fill": "#ff0000"})"),
                {"part 'disc'", "samples", "out of range"}},
+        Broken{"a number beyond any rig's",
+               rig_with(R"({"name": "disc", "shape": {"ellipse": {"radii": [0.2, 0.2],
+                 "samples": 1e300}}, "fill": "#ff0000"})"),
+               {"number 1e+300 is beyond"}},
+        // A const operator[] of the missing "linear": undefined behaviour.
+        Broken{"an empty fill object",
+               rig_with(R"({"name": "disc", "shape": {"ellipse": {"radii": [0.2, 0.2]}},
+                 "fill": {}})"),
+               {"part 'disc': fill: missing 'linear'"}},
+        Broken{"a gradient without its fields",
+               rig_with(R"({"name": "disc", "shape": {"ellipse": {"radii": [0.2, 0.2]}},
+                 "fill": {"linear": {}}})"),
+               {"part 'disc': fill linear: from: expected [x, y]"}},
+        Broken{"a fill that is neither",
+               rig_with(R"({"name": "disc", "shape": {"ellipse": {"radii": [0.2, 0.2]}},
+                 "fill": [1, 2]})"),
+               {"part 'disc'", "expected a colour"}},
+        Broken{"a stroke that is not an object",
+               rig_with(R"({"name": "disc", "shape": {"ellipse": {"radii": [0.2, 0.2]}},
+                 "stroke": 3})"),
+               {"part 'disc': stroke: expected an object"}},
+        Broken{"an opacity without keys",
+               rig_with(R"({"name": "disc", "shape": {"ellipse": {"radii": [0.2, 0.2]}},
+                 "fill": "#ff0000", "opacity": {"param": "smile"}})"),
+               {"part 'disc': opacity: needs keys"}},
+        Broken{"a part that is not an object", rig_with("3"), {"each part must be an object"}},
+        Broken{"a shape that is not an object",
+               rig_with(R"({"name": "disc", "shape": [1], "fill": "#ff0000"})"),
+               {"part 'disc': shape: a shape is one of"}},
+        Broken{"a head that is not an object",
+               rig_with(kDisc, R"("version": 1, "head": 7)"),
+               {"head: expected an object"}},
+        Broken{"parameters that are not objects",
+               rig_with(kDisc, R"("version": 1, "parameters": {"smile": 1})"),
+               {"parameter 'smile': expected an object"}},
+        // Copying and merging recurse once per level: the stack overflowed.
+        Broken{"nesting 100000 deep",
+               rig_with(R"({"name": "disc", "shape": {"ellipse": {"radii": [0.2, 0.2]}},
+                 "fill": "#ff0000", "comment": )" +
+                        std::string(100000, '[') + std::string(100000, ']') + "}"),
+               {"nested deeper than 64 levels"}},
         Broken{"missing clip target",
                rig_with(kDisc + R"(, {"name": "iris", "shape": {"ellipse": {"radii": [0.1,
                  0.1]}}, "fill": "#0000ff", "clip": "eye_white"})"),
@@ -111,7 +155,24 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(RigLoader, ReportsAMissingFile) {
   auto rig = load_rig("/nonexistent/kid.json");
   ASSERT_FALSE(rig.ok());
-  EXPECT_EQ(rig.error().message, "/nonexistent/kid.json: cannot open the rig file");
+  EXPECT_EQ(rig.error().message,
+            "/nonexistent/kid.json: cannot read the rig file: No such file or directory");
+}
+
+// /dev/zero was read for ever, a FIFO blocked the open, a folder read as
+// an empty file.
+TEST(RigLoader, OnlyARegularFile) {
+  const toonface::testing::TempDir dir;
+  const std::string fifo = dir / "rig.json";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  for (const auto& [path, kind] :
+       std::vector<std::pair<std::string, std::string>>{{"/dev/zero", "a character device"},
+                                                        {fifo, "a FIFO"},
+                                                        {dir.path().string(), "a folder"}}) {
+    auto rig = load_rig(path);
+    ASSERT_FALSE(rig.ok()) << path;
+    EXPECT_EQ(rig.error().message, path + ": the rig file is " + kind + ", not a regular file");
+  }
 }
 
 TEST(RigLoader, ShippedRigsLoadWithEveryFeatureInUse) {

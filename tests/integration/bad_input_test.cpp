@@ -1,5 +1,12 @@
 // Bad input gets one clear error line and a non-zero exit, never a crash.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <regex>
+#include <tuple>
 
 #include "tests/integration/helpers.hpp"
 #include "tests/support/data_dir.hpp"
@@ -220,6 +227,224 @@ TEST(BadInput, BadRenderParameter) {
   const auto r =
       run(toonface_exe() + " render --param wobble=3 --out " + (dir / "x.png"), dir.path());
   expect_one_line_error(r, 2, "wobble");
+}
+
+// --- Issue 15: bad input that crashed, hung or ran away ---------------------
+
+// ffmpeg's test pattern, `frames` frames at `size` and 10 fps.
+std::string make_clip(const TempDir& dir, const std::string& name, const std::string& size,
+                      int frames, const std::string& codec_args) {
+  const std::string path = dir / name;
+  const auto r =
+      run("ffmpeg -nostdin -hide_banner -loglevel error -y -f lavfi -i testsrc=size=" + size +
+              ":rate=10 -frames:v " + std::to_string(frames) + " " + codec_args + " " +
+              shell_quote(path),
+          dir.path(), "ffmpeg");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return path;
+}
+
+std::vector<std::string> toml_crash_inputs() {
+  std::vector<std::string> files;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(source_dir() / "tests/data/toml-crashes"))
+    if (entry.path().extension() == ".toml") files.push_back(entry.path().string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// "free(): invalid next size" (libswscale wrote past a 2x2 frame's buffer).
+TEST(BadInput, TinyFramesAreRefusedByReplayAndTrackVideo) {
+  TempDir dir;
+  for (const char* size : {"2x2", "4x4", "12x12"}) {
+    const std::string clip = make_clip(dir, std::string("tiny-") + size + ".mkv", size, 10,
+                                       "-c:v ffv1 -pix_fmt yuv420p");
+    const auto replay =
+        run(toonface_exe() + " replay " + clip + " --output " + (dir / "o.mp4"), dir.path());
+    expect_one_line_error(replay, 1, clip + ": frame size " + size + " is below 16x16");
+    const auto track = run(toonface_exe() + " track-video " + clip, dir.path());
+    expect_one_line_error(track, 1, clip + ": frame size " + size + " is below 16x16");
+  }
+}
+
+// A 16000x16000 file took 3.98 GB and 78 s before it failed.
+TEST(BadInput, HugeFramesAreRefusedAtOnceWithoutTheMemory) {
+  TempDir dir;
+  const std::string huge = dir / "huge.y4m";
+  std::ofstream(huge, std::ios::binary) << "YUV4MPEG2 W16000 H16000 F30:1 Ip A1:1 C420jpeg\nFRAME\n"
+                                        << std::string(2000, '\x80');
+  for (const std::string& command :
+       {" replay " + huge + " --output " + (dir / "o.mp4"), " track-video " + huge}) {
+    const auto start = std::chrono::steady_clock::now();
+    const auto r = run(toonface_exe() + command, dir.path(), "huge", std::chrono::seconds(60));
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    expect_one_line_error(r, 1, huge + ": frame size 16000x16000 is beyond 8192x4320");
+    EXPECT_LT(s, 15.0) << command;
+    EXPECT_LT(r.max_rss_kb, 1'000'000) << command;
+  }
+}
+
+// One pts flipped to 9300 s made replay render 30 fps up to it (41 MB in
+// 60 s): the output is as long as the clip's 30 frames at 10 fps.
+TEST(BadInput, OneTimestampFarAheadDoesNotStretchTheReplay) {
+  TempDir dir;
+  const std::string clip =
+      make_clip(dir, "flip.mkv", "64x48", 30,
+                "-c:v mpeg4 -bsf:v 'setts=pts=if(eq(N\\,5)\\,PTS+9300000\\,PTS)'");
+  const auto r =
+      run(toonface_exe() + " replay " + clip + " --size 160x120 --output " + (dir / "o.mp4"),
+          dir.path(), "replay", std::chrono::seconds(120));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto p = probe(dir / "o.mp4", dir.path());
+  ASSERT_TRUE(p.has_value());
+  EXPECT_NEAR(p->duration_s, 3.0, 0.4);
+  EXPECT_NEAR(static_cast<double>(p->frames), 90.0, 12.0);
+}
+
+// The moov promises 20 frames over 2 s; the mdat holds none. Both commands
+// exited 0 (replay's check skipped a run without frames).
+TEST(BadInput, AFileWithoutFramesFailsReplayAndTrackVideo) {
+  TempDir dir;
+  const std::string whole =
+      make_clip(dir, "whole.mp4", "64x48", 20, "-c:v mjpeg -movflags +faststart");
+  const std::string bytes = read_file(whole);
+  const std::string empty = dir / "noframes.mp4";
+  std::ofstream(empty, std::ios::binary) << bytes.substr(0, bytes.find("mdat") + 4);
+  const auto replay =
+      run(toonface_exe() + " replay " + empty + " --output " + (dir / "o.mp4"), dir.path());
+  expect_one_line_error(replay, 1, empty + ": no video frames (its header announces 2.00 s)");
+  const auto track = run(toonface_exe() + " track-video " + empty, dir.path());
+  expect_one_line_error(track, 1, empty + ": no video frames (its header announces 2.00 s)");
+  EXPECT_TRUE(track.out.empty()) << track.out;
+}
+
+// replay refused the cut file and track-video printed its frames and
+// exited 0: one check, in the source, for both.
+TEST(BadInput, TruncatedClipFailsTrackVideo) {
+  TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
+  TempDir dir;
+  const std::string cut = truncated_copy(clip, dir);
+  const auto r = run(toonface_exe() + " track-video " + cut, dir.path());
+  expect_one_line_error(r, 1, cut + ": ");
+  EXPECT_FALSE(r.out.empty());  // the frames before the cut are still tracked
+}
+
+// Each used to block in open() until a writer came, or never end.
+TEST(BadInput, AFifoOrADeviceAsInputIsRefusedAtOnce) {
+  TempDir dir;
+  const std::string fifo = dir / "clip.mp4";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const auto replay = run(toonface_exe() + " replay " + fifo + " --output " + (dir / "o.mp4"),
+                          dir.path(), "fifo", std::chrono::seconds(30));
+  expect_one_line_error(replay, 1, fifo + ": is a FIFO, not a video file");
+  const auto track =
+      run(toonface_exe() + " track-video /dev/zero", dir.path(), "zero", std::chrono::seconds(30));
+  expect_one_line_error(track, 1, "/dev/zero: is a character device, not a video file");
+}
+
+TEST(BadInput, AConfigThatIsAFifoADeviceOrAFolderIsRefusedAtOnce) {
+  TempDir dir;
+  const std::string fifo = dir / "fifo.toml";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  for (const auto& [config, problem] :
+       std::vector<std::pair<std::string, std::string>>{{fifo, "is a FIFO"},
+                                                        {"/dev/zero", "is a character device"},
+                                                        {dir.path().string(), "is a folder"}}) {
+    for (const char* command : {" run --config ", " track-video x.mp4 --config "}) {
+      const auto r =
+          run(toonface_exe() + command + config, dir.path(), "config", std::chrono::seconds(30));
+      expect_one_line_error(r, 2, config + ": the config file " + problem + ", not a regular file");
+    }
+  }
+}
+
+TEST(BadInput, ARigThatIsADeviceOrAFifoIsRefusedAtOnce) {
+  TempDir dir;
+  const std::string fifo = dir / "rig.json";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  for (const auto& [rig, kind] : std::vector<std::pair<std::string, std::string>>{
+           {"/dev/zero", "a character device"}, {fifo, "a FIFO"}}) {
+    const auto r = run(toonface_exe() + " render --rig " + rig + " --out " + (dir / "x.png"),
+                       dir.path(), "rig", std::chrono::seconds(30));
+    expect_one_line_error(r, 1, rig + ": the rig file is " + kind + ", not a regular file");
+    const std::string config = dir / "rig.toml";
+    std::ofstream(config) << "[avatar]\nrig = \"" << rig << "\"\n";
+    const auto loaded = run(toonface_exe() + " run --config " + config, dir.path(), "rigconfig",
+                            std::chrono::seconds(30));
+    expect_one_line_error(loaded, 2, config + ": avatar.rig: " + rig + ": the rig file is " + kind);
+  }
+}
+
+// A rig whose fill is an empty object reached nlohmann's const operator[]
+// of a missing key: undefined behaviour in a release build.
+TEST(BadInput, ARigWithAnEmptyFillObject) {
+  TempDir dir;
+  const std::string rig = dir / "fill.json";
+  std::ofstream(rig) << R"({"format": "toonface-rig", "version": 1, "parts": [{"name": "disc",
+      "shape": {"ellipse": {"radii": [0.2, 0.2]}}, "fill": {}}]})";
+  const auto r =
+      run(toonface_exe() + " render --rig " + rig + " --out " + (dir / "x.png"), dir.path());
+  expect_one_line_error(r, 1, rig + ": part 'disc': fill: missing 'linear'");
+}
+
+// A smile model whose libsvm text claims 1e9 support vectors was a SIGSEGV;
+// an emotion model nested 100000 deep overflowed the stack.
+TEST(BadInput, DamagedModelFilesAreOneLineNotACrash) {
+  TempDir dir;
+  std::ifstream in(source_dir() / "models/smile_svm.json");
+  nlohmann::json smile = nlohmann::json::parse(in);
+  const std::string text = smile.at("libsvm_model").get<std::string>();
+  smile["libsvm_model"] =
+      std::regex_replace(text, std::regex("total_sv \\d+"), "total_sv 1000000000");
+  const std::string bad_smile = dir / "smile.json";
+  std::ofstream(bad_smile) << smile.dump();
+  const std::string deep = dir / "emotion.json";
+  std::ofstream(deep) << std::string(100000, '[') << std::string(100000, ']');
+  for (const auto& [key, file, problem] :
+       std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"smile_model", bad_smile,
+            ": the embedded libsvm model: line 4: total_sv: 1000000000, expected 1..1000000"},
+           {"emotion_model", deep, ": JSON nested deeper than 64 levels"}}) {
+    const std::string config = dir / (key + ".toml");
+    std::ofstream(config) << "[tracker]\n" << key << " = \"" << file << "\"\n";
+    const auto r =
+        run(toonface_exe() + " track-image --config " + config + " " + (dir / "none.png"),
+            dir.path(), key);
+    expect_one_line_error(r, 1, file + problem);
+  }
+}
+
+// background = [4294967344, ...] rendered as 48; a bad target was found
+// only when the pipeline was built. Both: exit 2 naming the file and key.
+TEST(BadInput, ConfigValuesAreCheckedAtLoad) {
+  TempDir dir;
+  for (const auto& [toml, key] : std::vector<std::pair<std::string, std::string>>{
+           {"[avatar]\nbackground = [4294967344, 0, 0, 255]\n",
+            "avatar.background: components must be 0..255"},
+           {"[output]\ntargets = [\"\"]\n", "output.targets: empty output URL"},
+           {"[output]\ntargets = [\"a.mp4\", \"a.mp4\"]\n", "output.targets: "}}) {
+    const std::string config = dir / "values.toml";
+    std::ofstream(config) << toml;
+    const auto r = run(toonface_exe() + " run --config " + config, dir.path());
+    expect_one_line_error(r, 2, config + ": " + key);
+  }
+}
+
+// Each input that crashed toml++ (tests/data/toml-crashes/): one line
+// naming the file, exit 2, for every command that reads a config.
+TEST(BadInput, TomlCrashInputsAreOneLineAndExit2) {
+  TempDir dir;
+  const auto files = toml_crash_inputs();
+  ASSERT_GE(files.size(), 5u);
+  for (const std::string& file : files) {
+    const auto r = run(toonface_exe() + " run --config " + shell_quote(file), dir.path());
+    expect_one_line_error(r, 2, file + ":1:");
+    const auto replay = run(toonface_exe() + " replay x.mp4 --output " + (dir / "o.mp4") +
+                                " --config " + shell_quote(file),
+                            dir.path(), "replay");
+    expect_one_line_error(replay, 2, file + ":1:");
+  }
 }
 
 }  // namespace

@@ -41,7 +41,7 @@ double write_square_clip(FrameSink& sink, const testing::SquareFrames& card) {
 void expect_squares_in_place(const std::filesystem::path& file, const testing::SquareFrames& card) {
   auto source = open_file_source(file.string(), {});
   ASSERT_TRUE(source.ok()) << source.error().message;
-  FramePool pool(2, static_cast<std::size_t>(card.width_px) * card.height_px * 3);
+  FramePool pool(2, bgr24_frame_bytes(card.width_px, card.height_px));
   int k = 0;
   while (true) {
     auto next = (*source)->read(pool);

@@ -41,7 +41,7 @@ double mean_value(const Frame& frame) {
 // source that never ends fails the test instead of hanging it.
 ReadSummary read_all(FrameSource& source, int max_reads = 5000) {
   ReadSummary summary;
-  FramePool pool(3, static_cast<std::size_t>(source.info().width_px) * source.info().height_px * 3);
+  FramePool pool(3, bgr24_frame_bytes(source.info().width_px, source.info().height_px));
   for (int i = 0; i < max_reads; ++i) {
     auto next = source.read(pool);
     if (!next.ok()) {
@@ -56,7 +56,7 @@ ReadSummary read_all(FrameSource& source, int max_reads = 5000) {
       summary.height_px = frame.height_px;
     }
     EXPECT_EQ(frame.format, PixelFormat::kBgr24);
-    EXPECT_EQ(frame.stride_bytes, frame.width_px * 3);
+    EXPECT_EQ(frame.stride_bytes, bgr24_stride_bytes(frame.width_px));
     summary.times_us.push_back(frame.capture_time_us);
     summary.sequences.push_back(frame.sequence);
     ++summary.frames;

@@ -106,5 +106,33 @@ TEST(FramePool, ConcurrentAcquireAndReleaseKeepsCount) {
   EXPECT_EQ(overwritten.load(), 0) << "a buffer was lent to two threads at once";
 }
 
+// libswscale writes whole blocks of pixels past the last row's end (45
+// bytes at most, measured): every buffer is aligned and has slack behind it,
+// which this writes (AddressSanitizer, in scripts/test.sh, would report an
+// overflow).
+TEST(FramePool, BuffersAreAlignedWithSlackForLibswscale) {
+  for (std::size_t bytes : {std::size_t{12}, std::size_t{2 * 2 * 3}, std::size_t{18 * 18 * 3}}) {
+    FramePool pool(2, bytes);
+    auto lease = pool.acquire();
+    ASSERT_TRUE(lease.has_value());
+    EXPECT_EQ(lease->size_bytes(), bytes);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(lease->data()) % kFrameAlignmentBytes, 0u);
+    std::uint8_t* end = lease->data() + bytes;
+    for (std::size_t i = 0; i < kFramePaddingBytes; ++i) end[i] = 0xA5;
+    EXPECT_EQ(end[kFramePaddingBytes - 1], 0xA5);
+  }
+  EXPECT_GE(kFramePaddingBytes, 64u);
+}
+
+// Rows of whole 16-pixel blocks: what libswscale writes per row.
+TEST(FramePool, Bgr24RowsTakeWhole16PixelBlocks) {
+  EXPECT_EQ(bgr24_stride_bytes(640), 640 * 3);
+  EXPECT_EQ(bgr24_stride_bytes(1920), 1920 * 3);
+  EXPECT_EQ(bgr24_stride_bytes(16), 48);
+  EXPECT_EQ(bgr24_stride_bytes(18), 96);
+  EXPECT_EQ(bgr24_stride_bytes(1), 48);
+  EXPECT_EQ(bgr24_frame_bytes(18, 10), 960u);
+}
+
 }  // namespace
 }  // namespace toonface::io

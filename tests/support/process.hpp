@@ -3,6 +3,7 @@
 
 #include <signal.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -24,6 +25,7 @@ namespace toonface::testing {
 struct CommandResult {
   int exit_code = -1;   // -1 when killed by a signal
   int term_signal = 0;  // the signal, when killed
+  long max_rss_kb = 0;  // the process's peak resident memory
   std::string out;
   std::string err;
 };
@@ -109,15 +111,16 @@ class Process {
     if (pid_ <= 0) return r;
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     int status = 0;
+    struct rusage usage {};
     while (!done_) {
-      const pid_t got = waitpid(pid_, &status, WNOHANG);
+      const pid_t got = wait4(pid_, &status, WNOHANG, &usage);
       if (got == pid_) {
         done_ = true;
         break;
       }
       if (std::chrono::steady_clock::now() > deadline) {
         kill(pid_, SIGKILL);
-        waitpid(pid_, &status, 0);
+        wait4(pid_, &status, 0, &usage);
         done_ = true;
         break;
       }
@@ -125,6 +128,7 @@ class Process {
     }
     if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
     if (WIFSIGNALED(status)) r.term_signal = WTERMSIG(status);
+    r.max_rss_kb = usage.ru_maxrss;
     r.out = read_file(out_);
     r.err = read_file(err_);
     return r;

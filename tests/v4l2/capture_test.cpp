@@ -92,7 +92,7 @@ TEST_P(VividCapture, DeliversColourBarsWithDriverTimestamps) {
   const double interval_us = 1e6 / source.info().fps;
   EXPECT_NE(source.info().description.find("YUYV"), std::string::npos) << source.info().description;
 
-  FramePool pool(3, static_cast<std::size_t>(size.width_px) * size.height_px * 3);
+  FramePool pool(3, bgr24_frame_bytes(size.width_px, size.height_px));
   std::vector<std::int64_t> times;
   std::vector<std::uint64_t> sequences;
   for (int i = 0; i < kFrames; ++i) {
