@@ -34,7 +34,7 @@ class Scanner {
         newline();
         prev_ = '\n';
         if (open_.empty()) line_start_ = true;
-      } else if (at_value() && c != '"' && c != '\'' && c != '[' && c != '{') {
+      } else if (at_value() && starts_bare_value(c)) {
         bare_value();
       } else if ((c == '"' || c == '\'') && string_may_start()) {
         string(c);
@@ -120,8 +120,14 @@ class Scanner {
            prev_ == '.';
   }
 
+  // Not a string, array, inline table or a character that ends a value
+  // (blanks, newlines and comments are taken before this is asked).
+  static bool starts_bare_value(char c) {
+    return c != '"' && c != '\'' && c != '[' && c != '{' && c != ']' && c != '}' && c != ',';
+  }
+
   // A number, date, time, boolean or anything else unquoted, up to what
-  // toml++ takes for its end.
+  // toml++ takes for its end. Consumes at least its first character.
   void bare_value() {
     date_time();
     while (i_ < text_.size() && !hazard_) {
@@ -153,8 +159,14 @@ class Scanner {
         newline();
       } else if (c == '\\' && quote == '"') {
         advance();
-        if (i_ < text_.size() && text_[i_] == '\n') continue;  // a line-ending backslash
-        if (i_ < text_.size()) advance();
+        if (multi_line && line_ending_backslash()) continue;
+        // No escape is a non-ASCII letter, and toml++ asks whether one is
+        // whitespace (a line-ending backslash with blanks after it).
+        if (i_ < text_.size() && static_cast<unsigned char>(text_[i_]) >= 0x80) {
+          if (utf8_length() > 0) fail("a non-ASCII character right after a backslash");
+          return;
+        }
+        if (i_ < text_.size()) advance();  // the escaped character
       } else if (c == quote) {
         if (!multi_line) {
           advance();
@@ -172,6 +184,29 @@ class Scanner {
         advance();
       }
     }
+  }
+
+  // After a backslash in a multi-line basic string: when only blanks follow
+  // it on its line, toml++ skips them and every blank and newline after,
+  // classifying each as whitespace, so the first character it stops at must
+  // be ASCII. False (nothing consumed) for an ordinary escape.
+  bool line_ending_backslash() {
+    std::size_t j = i_;
+    while (j < text_.size() && (text_[j] == ' ' || text_[j] == '\t' || text_[j] == '\r')) ++j;
+    if (j >= text_.size() || text_[j] != '\n') return false;
+    while (i_ < text_.size() && !hazard_) {
+      const char c = text_[i_];
+      if (c == '\n') {
+        newline();
+      } else if (c == ' ' || c == '\t' || c == '\r') {
+        advance();
+      } else {
+        if (static_cast<unsigned char>(c) >= 0x80 && utf8_length() > 0)
+          fail("a non-ASCII character right after a line-ending backslash");
+        break;
+      }
+    }
+    return true;
   }
 
   // "[" or "[[" at the start of a line (outside any value): a key must follow.

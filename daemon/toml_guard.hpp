@@ -12,7 +12,10 @@
 //   - a date-time with no time after its 'T' ("_=0796-05-27T:") breaks
 //     parse_time()'s;
 //   - a '}' where an array expects a value ("a = [1,}") breaks
-//     parse_value()'s.
+//     parse_value()'s;
+//   - a non-ASCII character where toml++ asks whether it is whitespace inside
+//     a string (right after a backslash, or after a line-ending backslash)
+//     is the first case again.
 // Such text is never valid TOML (TOML allows non-ASCII only in strings and
 // comments), so refusing it first loses nothing. The guard sees strings
 // where toml++ does: a quote inside an unquoted value ('_=07&"...') opens

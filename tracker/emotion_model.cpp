@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "common/file_read.hpp"
 #include "tracker/expression_features.hpp"
 
 namespace toonface::tracker {
@@ -17,8 +18,14 @@ EmotionModel::EmotionModel(SvmFile file, EmotionFitInfo fit)
 }
 
 Result<EmotionModel> EmotionModel::load(const std::string& path) {
-  Result<SvmFile> file =
-      load_svm_file(path, kEmotionModelFormat, kEmotionModelVersion, emotion_feature_layout());
+  Result<std::string> text = read_regular_file(path, kMaxJsonModelBytes, "model file");
+  if (!text.ok()) return text.error();
+  return parse(text.value(), path);
+}
+
+Result<EmotionModel> EmotionModel::parse(std::string_view json_text, const std::string& path) {
+  Result<SvmFile> file = parse_svm_file(json_text, path, kEmotionModelFormat, kEmotionModelVersion,
+                                        emotion_feature_layout());
   if (!file) return file.error();
   if (file->svm.class_count() != kEmotionCount || !file->svm.has_probability()) {
     return Error{path + ": the libsvm model must have " + std::to_string(kEmotionCount) +

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/result.hpp"
@@ -31,6 +32,8 @@ class EmotionModel {
  public:
   EmotionModel(SvmFile file, EmotionFitInfo fit);
   static Result<EmotionModel> load(const std::string& path);
+  // The same from the file's text; `path` names it in errors.
+  static Result<EmotionModel> parse(std::string_view json_text, const std::string& path);
   Status save(const std::string& path) const;
 
   // `features` from emotion_features(). Probabilities sum to 1. Thread-safe.

@@ -93,7 +93,13 @@ HeadPose estimate_pose_pnp(const FaceModel3d& model, const Landmarks& landmarks,
 }
 
 Result<FaceModel3d> load_face_model_3d(const std::string& path) {
-  Result<json> parsed = read_json_file(path, kMaxJsonModelBytes, "3D face model file");
+  Result<std::string> text = read_regular_file(path, kMaxJsonModelBytes, "3D face model file");
+  if (!text.ok()) return text.error();
+  return parse_face_model_3d(text.value(), path);
+}
+
+Result<FaceModel3d> parse_face_model_3d(std::string_view json_text, const std::string& path) {
+  Result<json> parsed = parse_json(json_text, path);
   if (!parsed.ok()) return parsed.error();
   try {
     const json& doc = parsed.value();

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <string>
+#include <string_view>
 
 #include "common/result.hpp"
 #include "tracker/face.hpp"
@@ -40,6 +41,9 @@ HeadPose estimate_pose_pnp(const FaceModel3d& model, const Landmarks& landmarks,
                            cv::Size image_size, double focal_px);
 
 Result<FaceModel3d> load_face_model_3d(const std::string& path);
+// The same from the file's text; `path` names it in errors (what the
+// fuzzers call).
+Result<FaceModel3d> parse_face_model_3d(std::string_view json_text, const std::string& path);
 Status save_face_model_3d(const std::string& path, const FaceModel3d& model);
 
 }  // namespace toonface::tracker

@@ -14,7 +14,13 @@ using nlohmann::json;
 }  // namespace
 
 Result<PoseModel> load_pose_model(const std::string& path) {
-  Result<json> parsed = read_json_file(path, kMaxJsonModelBytes, "pose model file");
+  Result<std::string> text = read_regular_file(path, kMaxJsonModelBytes, "pose model file");
+  if (!text.ok()) return text.error();
+  return parse_pose_model(text.value(), path);
+}
+
+Result<PoseModel> parse_pose_model(std::string_view json_text, const std::string& path) {
+  Result<json> parsed = parse_json(json_text, path);
   if (!parsed.ok()) return parsed.error();
   const json doc = std::move(parsed).value();
   try {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "common/result.hpp"
 #include "tracker/geometric_pose.hpp"
@@ -37,6 +38,9 @@ struct PoseModel {
 // wrong version, missing or mistyped keys, a zero slope (a mapping that
 // cannot be inverted).
 Result<PoseModel> load_pose_model(const std::string& path);
+// The same from the file's text; `path` names it in errors (what the
+// fuzzers call).
+Result<PoseModel> parse_pose_model(std::string_view json_text, const std::string& path);
 
 // Writes (replacing) `path`. Errors name the file.
 Status save_pose_model(const std::string& path, const PoseModel& model);

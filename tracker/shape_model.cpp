@@ -287,7 +287,13 @@ Result<std::vector<Landmarks>> read_pts_folders(const std::vector<std::string>& 
 }
 
 Result<PointDistributionModel> load_pdm(const std::string& path) {
-  Result<json> parsed = read_json_file(path, kMaxJsonModelBytes, "shape model file");
+  Result<std::string> text = read_regular_file(path, kMaxJsonModelBytes, "shape model file");
+  if (!text.ok()) return text.error();
+  return parse_pdm(text.value(), path);
+}
+
+Result<PointDistributionModel> parse_pdm(std::string_view json_text, const std::string& path) {
+  Result<json> parsed = parse_json(json_text, path);
   if (!parsed.ok()) return parsed.error();
   const json doc = std::move(parsed).value();
   try {

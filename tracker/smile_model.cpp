@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "common/file_read.hpp"
+
 namespace toonface::tracker {
 
 SmileModel::SmileModel(SvmFile file, double logistic_gain, SmileFitInfo fit)
@@ -12,8 +14,14 @@ SmileModel::SmileModel(SvmFile file, double logistic_gain, SmileFitInfo fit)
 }
 
 Result<SmileModel> SmileModel::load(const std::string& path) {
-  Result<SvmFile> file =
-      load_svm_file(path, kSmileModelFormat, kSmileModelVersion, smile_feature_layout());
+  Result<std::string> text = read_regular_file(path, kMaxJsonModelBytes, "model file");
+  if (!text.ok()) return text.error();
+  return parse(text.value(), path);
+}
+
+Result<SmileModel> SmileModel::parse(std::string_view json_text, const std::string& path) {
+  Result<SvmFile> file = parse_svm_file(json_text, path, kSmileModelFormat, kSmileModelVersion,
+                                        smile_feature_layout());
   if (!file) return file.error();
   try {
     const nlohmann::json& m = file->fields;

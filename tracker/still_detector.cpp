@@ -143,7 +143,13 @@ std::vector<StillCandidate> StillDetector::detect(const cv::Mat& gray, int stage
 }
 
 Result<BoxMappings> load_box_mappings(const std::string& path) {
-  Result<json> parsed = read_json_file(path, kMaxJsonModelBytes, "box mapping file");
+  Result<std::string> text = read_regular_file(path, kMaxJsonModelBytes, "box mapping file");
+  if (!text.ok()) return text.error();
+  return parse_box_mappings(text.value(), path);
+}
+
+Result<BoxMappings> parse_box_mappings(std::string_view json_text, const std::string& path) {
+  Result<json> parsed = parse_json(json_text, path);
   if (!parsed.ok()) return parsed.error();
   try {
     const json& doc = parsed.value();

@@ -11,6 +11,7 @@
 #include <memory>
 #include <opencv2/core/mat.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/result.hpp"
@@ -70,6 +71,9 @@ class StillDetector {
 };
 
 Result<BoxMappings> load_box_mappings(const std::string& path);
+// The same from the file's text; `path` names it in errors (what the
+// fuzzers call).
+Result<BoxMappings> parse_box_mappings(std::string_view json_text, const std::string& path);
 Status save_box_mappings(const std::string& path, const BoxMappings& mappings);
 
 // Where the cascades live (Debian's opencv-data).

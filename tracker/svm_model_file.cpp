@@ -37,7 +37,15 @@ std::vector<float> Standardizer::apply(const std::vector<float>& x) const {
 
 Result<SvmFile> load_svm_file(const std::string& path, const std::string& format, int version,
                               const std::vector<FeatureBlock>& expected_layout) {
-  Result<nlohmann::json> parsed = read_json_file(path, kMaxJsonModelBytes, "model file");
+  Result<std::string> text = read_regular_file(path, kMaxJsonModelBytes, "model file");
+  if (!text.ok()) return text.error();
+  return parse_svm_file(text.value(), path, format, version, expected_layout);
+}
+
+Result<SvmFile> parse_svm_file(std::string_view json_text, const std::string& path,
+                               const std::string& format, int version,
+                               const std::vector<FeatureBlock>& expected_layout) {
+  Result<nlohmann::json> parsed = parse_json(json_text, path);
   if (!parsed.ok()) return parsed.error();
   nlohmann::json doc = std::move(parsed).value();
   if (!doc.is_object()) return Error{path + ": not a JSON model file (expected an object)"};

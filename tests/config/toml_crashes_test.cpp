@@ -31,12 +31,19 @@ std::vector<fs::path> crash_inputs() {
 // sees it (toml++'s own messages say "Error while parsing ...").
 TEST(TomlCrashes, EveryCrashInputIsOneLineNamingTheFile) {
   const auto files = crash_inputs();
-  ASSERT_GE(files.size(), 5u);
+  ASSERT_GE(files.size(), 7u);
   for (const fs::path& file : files) {
     auto loaded = load_config(file.string());
     ASSERT_FALSE(loaded.ok()) << file;
     const std::string& message = loaded.error().message;
-    EXPECT_EQ(message.rfind(file.string() + ":1:", 0), 0u) << message;
+    EXPECT_EQ(message.rfind(file.string() + ":", 0), 0u) << message;
+    // FILE:LINE:COLUMN: problem (no std::regex here: GCC 12 warns falsely on
+    // it in the sanitizer build).
+    const std::string where = message.substr(file.string().size() + 1);
+    std::size_t line_end = 0, column_end = 0;
+    EXPECT_GT(std::stoi(where, &line_end), 0) << message;
+    EXPECT_GT(std::stoi(where.substr(line_end + 1), &column_end), 0) << message;
+    EXPECT_EQ(where.substr(line_end + 1 + column_end, 2), ": ") << message;
     EXPECT_EQ(message.find('\n'), std::string::npos) << message;
     EXPECT_EQ(message.find("Error while parsing"), std::string::npos) << message;
   }
@@ -57,6 +64,10 @@ TEST(TomlCrashes, EachIsTheHazardItIsNamedFor) {
   EXPECT_EQ(problem_of("array-closed-by-brace.toml"), "1:4 '}' closes a '['");
   EXPECT_EQ(problem_of("quote-inside-a-bare-value.toml"),
             "1:11 a non-ASCII character outside a string or comment");
+  EXPECT_EQ(problem_of("non-ascii-after-line-ending-backslash.toml"),
+            "2:1 a non-ASCII character right after a line-ending backslash");
+  EXPECT_EQ(problem_of("non-ascii-after-a-backslash.toml"),
+            "1:8 a non-ASCII character right after a backslash");
 }
 
 // What the guard lets through is every config a user writes: non-ASCII in
@@ -96,6 +107,11 @@ TEST(TomlGuard, RefusesWhatTomlPlusPlusMustNotSee) {
            {"x = 2000-01-01T", 1, 15, "a date-time needs a time (HH:MM:SS) after its 'T'"},
            {"x = [1, 2,\n}\n", 2, 1, "'}' closes a '['"},
            {"x = {a = [1}]}\n", 1, 12, "'}' closes a '['"},
+           {"s = \"\"\"a \\  \n\n \xef\xb9\xbf\"\"\"\n", 3, 2,
+            "a non-ASCII character right after a line-ending backslash"},
+           {"s = \"a\\\xc3\xa9\"\n", 1, 8, "a non-ASCII character right after a backslash"},
+           // Once looped for ever: a ',' where an array expects a value.
+           {"O=[[[[[,^15..:\xc3\xa9", 1, 15, "a non-ASCII character outside a string or comment"},
        }) {
     const auto hazard = find_toml_hazard(c.text);
     ASSERT_TRUE(hazard.has_value()) << c.text;

@@ -319,15 +319,21 @@ TEST(BadInput, AFileWithoutFramesFailsReplayAndTrackVideo) {
   EXPECT_TRUE(track.out.empty()) << track.out;
 }
 
-// replay refused the cut file and track-video printed its frames and
-// exited 0: one check, in the source, for both.
-TEST(BadInput, TruncatedClipFailsTrackVideo) {
-  TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
+// A file cut in half that FFmpeg reads to a "clean" end: replay refused it,
+// track-video printed its frames and exited 0. One check, in the source,
+// for both.
+TEST(BadInput, ACutFileFailsReplayAndTrackVideo) {
   TempDir dir;
-  const std::string cut = truncated_copy(clip, dir);
-  const auto r = run(toonface_exe() + " track-video " + cut, dir.path());
-  expect_one_line_error(r, 1, cut + ": ");
-  EXPECT_FALSE(r.out.empty());  // the frames before the cut are still tracked
+  const std::string whole = make_clip(dir, "whole.mkv", "64x48", 50, "-c:v mpeg4");
+  const std::string bytes = read_file(whole);
+  const std::string cut = dir / "cut.mkv";
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  const auto track = run(toonface_exe() + " track-video " + cut, dir.path());
+  expect_one_line_error(track, 1, cut + ": stream ends at ");
+  EXPECT_FALSE(track.out.empty());  // the frames before the cut are still tracked
+  const auto replay =
+      run(toonface_exe() + " replay " + cut + " --output " + (dir / "o.mp4"), dir.path());
+  expect_one_line_error(replay, 1, cut + ": stream ends at ");
 }
 
 // Each used to block in open() until a writer came, or never end.
@@ -436,14 +442,15 @@ TEST(BadInput, ConfigValuesAreCheckedAtLoad) {
 TEST(BadInput, TomlCrashInputsAreOneLineAndExit2) {
   TempDir dir;
   const auto files = toml_crash_inputs();
-  ASSERT_GE(files.size(), 5u);
+  ASSERT_GE(files.size(), 7u);
   for (const std::string& file : files) {
     const auto r = run(toonface_exe() + " run --config " + shell_quote(file), dir.path());
-    expect_one_line_error(r, 2, file + ":1:");
+    expect_one_line_error(r, 2, file + ":");
+    EXPECT_EQ(r.err.find("Error while parsing"), std::string::npos) << r.err;  // toml++'s words
     const auto replay = run(toonface_exe() + " replay x.mp4 --output " + (dir / "o.mp4") +
                                 " --config " + shell_quote(file),
                             dir.path(), "replay");
-    expect_one_line_error(replay, 2, file + ":1:");
+    expect_one_line_error(replay, 2, file + ":");
   }
 }
 

@@ -85,8 +85,9 @@ TEST(BadFileSource, FramesBelow16x16AreRefused) {
 // Just above the limit, at widths libswscale's vector code does not fill
 // evenly: it writes whole blocks of 16 pixels, which with packed rows
 // overwrote the start of the next row (a mean difference of 12-14 here) and
-// ran past the last (AddressSanitizer, in scripts/test.sh, checks). The
-// pixels must be ffmpeg's own conversion of the same frames.
+// ran past the last (which AddressSanitizer cannot see: libswscale is not
+// instrumented). The pixels must be ffmpeg's own conversion of the same
+// frames.
 TEST(BadFileSource, SmallOddFramesDecodeIntoTheirBuffers) {
   testing::TempDir dir;
   for (const char* size : {"16x16", "18x18", "24x24", "34x22"}) {

@@ -108,8 +108,8 @@ TEST(FramePool, ConcurrentAcquireAndReleaseKeepsCount) {
 
 // libswscale writes whole blocks of pixels past the last row's end (45
 // bytes at most, measured): every buffer is aligned and has slack behind it,
-// which this writes (AddressSanitizer, in scripts/test.sh, would report an
-// overflow).
+// which this writes (AddressSanitizer, in scripts/test.sh, reports an
+// overflow when the slack is missing).
 TEST(FramePool, BuffersAreAlignedWithSlackForLibswscale) {
   for (std::size_t bytes : {std::size_t{12}, std::size_t{2 * 2 * 3}, std::size_t{18 * 18 * 3}}) {
     FramePool pool(2, bytes);

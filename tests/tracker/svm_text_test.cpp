@@ -211,5 +211,22 @@ TEST(SvmModelFile, DamagedFilesAreOneErrorNamingThem) {
   }
 }
 
+// The loaders the fuzzers call take the file's text: the same model as
+// from the file, and the same error naming what they were told.
+TEST(SvmModelFile, ParsesFromTextAsFromTheFile) {
+  const fs::path path = testing::source_dir() / "models/smile_svm.json";
+  const std::string text = testing::read_file(path);
+  auto from_text = SmileModel::parse(text, "smile.json");
+  auto from_file = SmileModel::load(path.string());
+  ASSERT_TRUE(from_text.ok()) << from_text.error().message;
+  ASSERT_TRUE(from_file.ok()) << from_file.error().message;
+  const auto features =
+      std::vector<float>(static_cast<std::size_t>(feature_count(smile_feature_layout())), 0.25f);
+  EXPECT_EQ(from_text->decision_value(features), from_file->decision_value(features));
+  auto bad = EmotionModel::parse("{\"format\": 3}", "emotion.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().message.rfind("emotion.json: format 3", 0), 0u) << bad.error().message;
+}
+
 }  // namespace
 }  // namespace toonface::tracker
