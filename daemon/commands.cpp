@@ -54,20 +54,6 @@ void log_report(const PipelineReport& r) {
                  r.frames_track_failed);
 }
 
-// A file that ends well before the duration its header announces was cut
-// short: FFmpeg often reads such a file to a "clean" end, so say it here.
-std::optional<Error> check_complete(const std::string& input, double announced_s, double source_fps,
-                                    const PipelineReport& report) {
-  if (announced_s <= 0 || report.frames_captured == 0) return std::nullopt;
-  const double slack_s = std::max(0.5, source_fps > 0 ? 3.0 / source_fps : 0.5);
-  if (report.last_capture_time_s + slack_s >= announced_s) return std::nullopt;
-  char text[160];
-  std::snprintf(text, sizeof text,
-                "stream ends at %.2f s of the %.2f s its header announces (truncated or corrupt)",
-                report.last_capture_time_s, announced_s);
-  return Error{input + ": " + text};
-}
-
 std::unique_ptr<tracker::FaceTracker> create_tracker_or_report(const Config& config) {
   auto created = tracker::FaceTracker::create(tracker_settings(config.tracker));
   if (!created.ok()) {
@@ -210,12 +196,14 @@ int run_replay(const ReplayArgs& args) {
   // the config was read, a hang there was the signal thread's to end.)
   PipelineControl control;
   const OnStop stop_pipeline([&] { control.stop = true; });
-  auto parts = assemble_pipeline(config, args.realtime);
+  // A cut file, or one without frames, is the source's error at its end
+  // (io::FileSourceOptions::require_complete), as in track-video.
+  auto parts = assemble_pipeline(
+      config, io::FileSourceOptions{.realtime = args.realtime, .require_complete = true});
   if (!parts.ok()) {
     print_error(parts.error().message);
     return kExitFailure;
   }
-  const io::SourceInfo info = parts.value().source->info();
   PipelineOptions options;
   options.pacing = args.realtime ? Pacing::kRealtime : Pacing::kAsFastAsPossible;
   options.output_fps = config.output.fps;
@@ -260,12 +248,8 @@ int run_replay(const ReplayArgs& args) {
     return kExitFailure;
   }
   // Stopped by a signal, the output is finalized but short, by request
-  // (main() exits 128 + the signal).
-  if (stop_requested()) return report.sink_errors == 0 ? kExitOk : kExitFailure;
-  if (auto incomplete = check_complete(args.input, info.duration_s, info.fps, report)) {
-    print_error(incomplete->message);
-    return kExitFailure;
-  }
+  // (main() exits 128 + the signal; the source never reached its end, where
+  // it checks it was complete).
   return report.sink_errors == 0 ? kExitOk : kExitFailure;
 }
 
@@ -395,7 +379,7 @@ int run_track_image(const TrackImageArgs& args) {
 int run_track_video(const TrackVideoArgs& args) {
   const std::optional<Config> config = config_or_report(args.config_path);
   if (!config) return kExitUsage;
-  auto source = io::open_file_source(args.input, io::FileSourceOptions{});
+  auto source = io::open_file_source(args.input, io::FileSourceOptions{.require_complete = true});
   if (!source.ok()) {
     print_error(source.error().message);
     return kExitFailure;
@@ -403,7 +387,7 @@ int run_track_video(const TrackVideoArgs& args) {
   auto face_tracker = create_tracker_or_report(*config);
   if (!face_tracker) return kExitFailure;
   const io::SourceInfo& info = source.value()->info();
-  io::FramePool pool(2, static_cast<std::size_t>(info.width_px) * info.height_px * 3);
+  io::FramePool pool(2, io::bgr24_frame_bytes(info.width_px, info.height_px));
   cv::Mat gray;
   for (;;) {
     if (stop_requested()) break;  // every line printed is whole

@@ -19,6 +19,11 @@ namespace fs = std::filesystem;
 
 constexpr std::string_view kV4l2 = "v4l2:";
 
+// A file input may loop, and ends the daemon at its end: never an error.
+io::FileSourceOptions daemon_file_input(const InputConfig& input) {
+  return io::FileSourceOptions{.realtime = input.realtime, .require_complete = false};
+}
+
 bool is_camera(const InputConfig& input) {
   return input.source.starts_with(kV4l2);
 }
@@ -97,7 +102,7 @@ Result<NextParts> prepare(const Config& next, const RunningSummary* running,
     if (running != nullptr && same_camera(next.input, running->config.input)) {
       parts.source_at_commit = true;  // the running pipeline streams it
     } else {
-      auto source = make_source_opener(next.input, next.input.realtime)();
+      auto source = make_source_opener(next.input, daemon_file_input(next.input))();
       if (source.ok()) {
         spdlog::info("input: {}", source.value()->info().description);
         parts.source = std::move(source.value());
@@ -201,7 +206,7 @@ Status commit_restart(RunningParts& running, NextParts next) {
   }
   if (next.tracker) running.parts.tracker = std::move(next.tracker);
   if (next.new_source) {
-    running.parts.reopen = make_source_opener(next.config.input, next.config.input.realtime);
+    running.parts.reopen = make_source_opener(next.config.input, daemon_file_input(next.config.input));
     if (next.source || !next.source_at_commit) {
       running.parts.source = std::move(next.source);  // null: a camera waited for
     } else {

@@ -6,6 +6,7 @@
 #include <opencv2/calib3d.hpp>
 #include <vector>
 
+#include "common/json_file.hpp"
 #include "tracker/pose_reference.hpp"
 
 namespace toonface::tracker {
@@ -92,10 +93,16 @@ HeadPose estimate_pose_pnp(const FaceModel3d& model, const Landmarks& landmarks,
 }
 
 Result<FaceModel3d> load_face_model_3d(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return Error{path + ": cannot open 3D face model file"};
+  Result<std::string> text = read_regular_file(path, kMaxJsonModelBytes, "3D face model file");
+  if (!text.ok()) return text.error();
+  return parse_face_model_3d(text.value(), path);
+}
+
+Result<FaceModel3d> parse_face_model_3d(std::string_view json_text, const std::string& path) {
+  Result<json> parsed = parse_json(json_text, path);
+  if (!parsed.ok()) return parsed.error();
   try {
-    const json doc = json::parse(in);
+    const json& doc = parsed.value();
     if (!doc.is_object() || !doc.contains("format"))
       return Error{path + ": not a 3D face model (no \"format\" key)"};
     const std::string format = doc.at("format").get<std::string>();

@@ -7,6 +7,7 @@
 #include <opencv2/objdetect.hpp>
 
 #include "common/check.hpp"
+#include "common/json_file.hpp"
 #include "tracker/detector.hpp"
 
 namespace toonface::tracker {
@@ -142,10 +143,16 @@ std::vector<StillCandidate> StillDetector::detect(const cv::Mat& gray, int stage
 }
 
 Result<BoxMappings> load_box_mappings(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return Error{path + ": cannot open box mapping file"};
+  Result<std::string> text = read_regular_file(path, kMaxJsonModelBytes, "box mapping file");
+  if (!text.ok()) return text.error();
+  return parse_box_mappings(text.value(), path);
+}
+
+Result<BoxMappings> parse_box_mappings(std::string_view json_text, const std::string& path) {
+  Result<json> parsed = parse_json(json_text, path);
+  if (!parsed.ok()) return parsed.error();
   try {
-    const json doc = json::parse(in);
+    const json& doc = parsed.value();
     if (!doc.is_object() || !doc.contains("format"))
       return Error{path + ": not a box mapping (no \"format\" key)"};
     const std::string format = doc.at("format").get<std::string>();
