@@ -206,7 +206,8 @@ Status commit_restart(RunningParts& running, NextParts next) {
   }
   if (next.tracker) running.parts.tracker = std::move(next.tracker);
   if (next.new_source) {
-    running.parts.reopen = make_source_opener(next.config.input, daemon_file_input(next.config.input));
+    running.parts.reopen =
+        make_source_opener(next.config.input, daemon_file_input(next.config.input));
     if (next.source || !next.source_at_commit) {
       running.parts.source = std::move(next.source);  // null: a camera waited for
     } else {
