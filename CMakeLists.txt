@@ -15,6 +15,8 @@ option(TOONFACE_BUILD_TESTS "Build the tests" ON)
 # Warnings are errors for CI and developers (scripts/test.sh turns it on), not
 # for users: a newer compiler's new warning must not stop their build.
 option(TOONFACE_WERROR "Treat warnings as errors" OFF)
+# The libFuzzer harnesses of fuzz/ (clang only; fuzz/run.sh builds them).
+option(TOONFACE_FUZZ "Build the fuzz harnesses (fuzz/)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(TOONFACE_WERROR)
@@ -60,6 +62,7 @@ add_subdirectory(common)
 add_subdirectory(tracker)
 add_subdirectory(avatar)
 add_subdirectory(daemon)
+add_subdirectory(fuzz)
 if(TOONFACE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -22,6 +22,8 @@ packages=(
   libtomlplusplus-dev libcli11-dev libspdlog-dev nlohmann-json3-dev libsystemd-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # fuzz/: libFuzzer harnesses (clang, its sanitizer runtimes, llvm-symbolizer)
+  clang libclang-rt-14-dev lld llvm
 )
 
 missing=()

@@ -34,6 +34,8 @@ toonface_test_folder(io toonface_io)
 toonface_test_folder(tracker toonface_tracker opencv_imgcodecs opencv_videoio dlib::dlib)
 toonface_test_folder(avatar toonface_avatar opencv_imgcodecs)
 toonface_test_folder(daemon toonface_daemon)
+# The fuzz targets' saved crash inputs and seeds (fuzz/), replayed.
+toonface_test_folder(fuzz toonface_fuzz_targets)
 add_dependencies(test_daemon toonface)  # the --preview tests run the binary
 
 # The pipeline's threads with fake stages, built from its own sources so the

@@ -17,8 +17,18 @@ EmotionModel::EmotionModel(SvmFile file, EmotionFitInfo fit)
 }
 
 Result<EmotionModel> EmotionModel::load(const std::string& path) {
-  Result<SvmFile> file =
-      load_svm_file(path, kEmotionModelFormat, kEmotionModelVersion, emotion_feature_layout());
+  return from_file(
+      load_svm_file(path, kEmotionModelFormat, kEmotionModelVersion, emotion_feature_layout()),
+      path);
+}
+
+Result<EmotionModel> EmotionModel::parse(std::string_view text, const std::string& path) {
+  return from_file(parse_svm_file_text(text, path, kEmotionModelFormat, kEmotionModelVersion,
+                                       emotion_feature_layout()),
+                   path);
+}
+
+Result<EmotionModel> EmotionModel::from_file(Result<SvmFile> file, const std::string& path) {
   if (!file) return file.error();
   if (file->svm.class_count() != kEmotionCount || !file->svm.has_probability()) {
     return Error{path + ": the libsvm model must have " + std::to_string(kEmotionCount) +

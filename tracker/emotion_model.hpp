@@ -5,6 +5,7 @@
 
 #include <array>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/result.hpp"
@@ -31,6 +32,8 @@ class EmotionModel {
  public:
   EmotionModel(SvmFile file, EmotionFitInfo fit);
   static Result<EmotionModel> load(const std::string& path);
+  // The same from the file's text (fuzz/); `path` names it in errors.
+  static Result<EmotionModel> parse(std::string_view text, const std::string& path);
   Status save(const std::string& path) const;
 
   // `features` from emotion_features(). Probabilities sum to 1. Thread-safe.
@@ -41,6 +44,8 @@ class EmotionModel {
   const EmotionFitInfo& fit() const { return fit_; }
 
  private:
+  static Result<EmotionModel> from_file(Result<SvmFile> file, const std::string& path);
+
   SvmFile file_;  // as loaded or trained, what save() writes
   // What predicts: file_'s model, collapsed to one weight vector per class
   // pair when linear (SvmModel::collapsed_linear; 339 support vectors became

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
 #include <vector>
@@ -94,8 +95,12 @@ HeadPose estimate_pose_pnp(const FaceModel3d& model, const Landmarks& landmarks,
 Result<FaceModel3d> load_face_model_3d(const std::string& path) {
   std::ifstream in(path);
   if (!in) return Error{path + ": cannot open 3D face model file"};
+  return parse_face_model_3d_text(std::string(std::istreambuf_iterator<char>(in), {}), path);
+}
+
+Result<FaceModel3d> parse_face_model_3d_text(std::string_view text, const std::string& path) {
   try {
-    const json doc = json::parse(in);
+    const json doc = json::parse(text);
     if (!doc.is_object() || !doc.contains("format"))
       return Error{path + ": not a 3D face model (no \"format\" key)"};
     const std::string format = doc.at("format").get<std::string>();

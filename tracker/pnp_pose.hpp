@@ -8,6 +8,7 @@
 
 #include <array>
 #include <string>
+#include <string_view>
 
 #include "common/result.hpp"
 #include "tracker/face.hpp"
@@ -40,6 +41,8 @@ HeadPose estimate_pose_pnp(const FaceModel3d& model, const Landmarks& landmarks,
                            cv::Size image_size, double focal_px);
 
 Result<FaceModel3d> load_face_model_3d(const std::string& path);
+// The same from the file's text (fuzz/); `path` names it in errors.
+Result<FaceModel3d> parse_face_model_3d_text(std::string_view text, const std::string& path);
 Status save_face_model_3d(const std::string& path, const FaceModel3d& model);
 
 }  // namespace toonface::tracker

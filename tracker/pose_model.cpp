@@ -1,6 +1,7 @@
 #include "tracker/pose_model.hpp"
 
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -14,9 +15,13 @@ using nlohmann::json;
 Result<PoseModel> load_pose_model(const std::string& path) {
   std::ifstream in(path);
   if (!in) return Error{path + ": cannot open pose model file"};
+  return parse_pose_model_text(std::string(std::istreambuf_iterator<char>(in), {}), path);
+}
+
+Result<PoseModel> parse_pose_model_text(std::string_view text, const std::string& path) {
   json doc;
   try {
-    doc = json::parse(in);
+    doc = json::parse(text);
   } catch (const json::exception& e) {
     return Error{path + ": not a JSON pose model (" + e.what() + ")"};
   }

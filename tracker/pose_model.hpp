@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "common/result.hpp"
 #include "tracker/geometric_pose.hpp"
@@ -37,6 +38,8 @@ struct PoseModel {
 // wrong version, missing or mistyped keys, a zero slope (a mapping that
 // cannot be inverted).
 Result<PoseModel> load_pose_model(const std::string& path);
+// The same from the file's text (fuzz/); `path` names it in errors.
+Result<PoseModel> parse_pose_model_text(std::string_view text, const std::string& path);
 
 // Writes (replacing) `path`. Errors name the file.
 Status save_pose_model(const std::string& path, const PoseModel& model);

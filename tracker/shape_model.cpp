@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -287,9 +288,13 @@ Result<std::vector<Landmarks>> read_pts_folders(const std::vector<std::string>& 
 Result<PointDistributionModel> load_pdm(const std::string& path) {
   std::ifstream in(path);
   if (!in) return Error{path + ": cannot open shape model file"};
+  return parse_pdm_text(std::string(std::istreambuf_iterator<char>(in), {}), path);
+}
+
+Result<PointDistributionModel> parse_pdm_text(std::string_view text, const std::string& path) {
   json doc;
   try {
-    doc = json::parse(in);
+    doc = json::parse(text);
   } catch (const json::exception& e) {
     return Error{path + ": not a JSON shape model (" + std::string(e.what()) + ")"};
   }

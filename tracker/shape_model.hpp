@@ -7,6 +7,7 @@
 
 #include <array>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/result.hpp"
@@ -88,6 +89,8 @@ Result<std::vector<Landmarks>> read_pts_folders(const std::vector<std::string>& 
 // Errors name the file: unreadable, not JSON, wrong format or version,
 // wrong sizes.
 Result<PointDistributionModel> load_pdm(const std::string& path);
+// The same from the file's text (fuzz/); `path` names it in errors.
+Result<PointDistributionModel> parse_pdm_text(std::string_view text, const std::string& path);
 Status save_pdm(const std::string& path, const PointDistributionModel& model);
 
 }  // namespace toonface::tracker

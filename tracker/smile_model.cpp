@@ -12,8 +12,17 @@ SmileModel::SmileModel(SvmFile file, double logistic_gain, SmileFitInfo fit)
 }
 
 Result<SmileModel> SmileModel::load(const std::string& path) {
-  Result<SvmFile> file =
-      load_svm_file(path, kSmileModelFormat, kSmileModelVersion, smile_feature_layout());
+  return from_file(
+      load_svm_file(path, kSmileModelFormat, kSmileModelVersion, smile_feature_layout()), path);
+}
+
+Result<SmileModel> SmileModel::parse(std::string_view text, const std::string& path) {
+  return from_file(parse_svm_file_text(text, path, kSmileModelFormat, kSmileModelVersion,
+                                       smile_feature_layout()),
+                   path);
+}
+
+Result<SmileModel> SmileModel::from_file(Result<SvmFile> file, const std::string& path) {
   if (!file) return file.error();
   try {
     const nlohmann::json& m = file->fields;

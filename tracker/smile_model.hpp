@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/result.hpp"
@@ -29,6 +30,8 @@ class SmileModel {
   // Errors name the file: unreadable, wrong format/version, feature layout or
   // count differing from smile_feature_layout(), malformed fields.
   static Result<SmileModel> load(const std::string& path);
+  // The same from the file's text (fuzz/); `path` names it in errors.
+  static Result<SmileModel> parse(std::string_view text, const std::string& path);
   Status save(const std::string& path) const;
 
   // `features` from smile_features(). Positive: smiling. Thread-safe.
@@ -41,6 +44,8 @@ class SmileModel {
   int support_vector_count() const { return file_.svm.support_vector_count(); }
 
  private:
+  static Result<SmileModel> from_file(Result<SvmFile> file, const std::string& path);
+
   SvmFile file_;
   double logistic_gain_;
   SmileFitInfo fit_;

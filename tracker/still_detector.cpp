@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
@@ -144,8 +145,12 @@ std::vector<StillCandidate> StillDetector::detect(const cv::Mat& gray, int stage
 Result<BoxMappings> load_box_mappings(const std::string& path) {
   std::ifstream in(path);
   if (!in) return Error{path + ": cannot open box mapping file"};
+  return parse_box_mappings_text(std::string(std::istreambuf_iterator<char>(in), {}), path);
+}
+
+Result<BoxMappings> parse_box_mappings_text(std::string_view text, const std::string& path) {
   try {
-    const json doc = json::parse(in);
+    const json doc = json::parse(text);
     if (!doc.is_object() || !doc.contains("format"))
       return Error{path + ": not a box mapping (no \"format\" key)"};
     const std::string format = doc.at("format").get<std::string>();

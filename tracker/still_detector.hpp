@@ -11,6 +11,7 @@
 #include <memory>
 #include <opencv2/core/mat.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/result.hpp"
@@ -70,6 +71,8 @@ class StillDetector {
 };
 
 Result<BoxMappings> load_box_mappings(const std::string& path);
+// The same from the file's text (fuzz/); `path` names it in errors.
+Result<BoxMappings> parse_box_mappings_text(std::string_view text, const std::string& path);
 Status save_box_mappings(const std::string& path, const BoxMappings& mappings);
 
 // Where the cascades live (Debian's opencv-data).

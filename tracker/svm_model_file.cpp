@@ -38,6 +38,12 @@ Result<SvmFile> load_svm_file(const std::string& path, const std::string& format
   std::ifstream in(path);
   if (!in) return Error{path + ": cannot open model file"};
   const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  return parse_svm_file_text(text, path, format, version, expected_layout);
+}
+
+Result<SvmFile> parse_svm_file_text(std::string_view text, const std::string& path,
+                                    const std::string& format, int version,
+                                    const std::vector<FeatureBlock>& expected_layout) {
   nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
   if (doc.is_discarded() || !doc.is_object()) return Error{path + ": not a JSON model file"};
   try {

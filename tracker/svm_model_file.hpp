@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/result.hpp"
@@ -52,6 +53,10 @@ struct SvmFile {
 // an embedded libsvm model that does not parse or has the wrong width).
 Result<SvmFile> load_svm_file(const std::string& path, const std::string& format, int version,
                               const std::vector<FeatureBlock>& expected_layout);
+// The same from the file's text (fuzz/); `path` names it in errors.
+Result<SvmFile> parse_svm_file_text(std::string_view text, const std::string& path,
+                                    const std::string& format, int version,
+                                    const std::vector<FeatureBlock>& expected_layout);
 
 Status save_svm_file(const std::string& path, const std::string& format, int version,
                      const SvmFile& file);

@@ -1,0 +1,159 @@
+#include "fuzz/targets.hpp"
+
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <vector>
+
+#include "avatar/rig.hpp"
+#include "avatar/scene.hpp"
+#include "daemon/config.hpp"
+#include "daemon/io/sink.hpp"
+#include "tracker/emotion_model.hpp"
+#include "tracker/expression_features.hpp"
+#include "tracker/landmark_fitter.hpp"
+#include "tracker/pnp_pose.hpp"
+#include "tracker/pose_model.hpp"
+#include "tracker/shape_model.hpp"
+#include "tracker/smile_model.hpp"
+#include "tracker/still_detector.hpp"
+#include "tracker/svm_model.hpp"
+
+namespace toonface::fuzz {
+namespace {
+
+using Outcome = std::optional<std::string>;
+
+template <typename T>
+Outcome outcome_of(const Result<T>& result) {
+  if (result.ok()) return std::nullopt;
+  return result.error().message;
+}
+
+Outcome config(std::string_view bytes) {
+  // Relative paths resolve against the shipped config's folder, as for a
+  // config installed beside the checkout, so "../models/..." names real files
+  // and validation goes on past the model keys.
+  return outcome_of(
+      daemon::parse_config(std::string(bytes), "fuzz.toml", TOONFACE_SOURCE_DIR "/config"));
+}
+
+Outcome rig(std::string_view bytes) {
+  Result<avatar::Rig> rig = avatar::parse_rig(bytes, "fuzz-rig.json");
+  if (!rig) return rig.error().message;
+  // What the renderer does with every frame, at rest and at the extremes
+  // (the values are clamped to the rig's ranges).
+  avatar::SceneBuilder scene(std::move(rig).value(), 64, 48, true);
+  scene.build(avatar::RigParams{});
+  avatar::RigParams extreme;
+  extreme.yaw_deg = 90;
+  extreme.pitch_deg = -90;
+  extreme.roll_deg = 45;
+  extreme.eye_open_left = extreme.eye_open_right = 0;
+  extreme.brow_left = extreme.brow_right = extreme.mouth_open = extreme.mouth_wide = 1;
+  extreme.smile = extreme.gaze_x = extreme.gaze_y = extreme.breath = 1;
+  scene.build(extreme);
+  return std::nullopt;
+}
+
+Outcome output_url(std::string_view bytes) {
+  return outcome_of(io::parse_output_url(std::string(bytes)));
+}
+
+Outcome pose_model(std::string_view bytes) {
+  return outcome_of(tracker::parse_pose_model_text(bytes, "fuzz-pose.json"));
+}
+
+Outcome pdm(std::string_view bytes) {
+  return outcome_of(tracker::parse_pdm_text(bytes, "fuzz-pdm.json"));
+}
+
+Outcome face3d(std::string_view bytes) {
+  return outcome_of(tracker::parse_face_model_3d_text(bytes, "fuzz-face3d.json"));
+}
+
+Outcome box_mapping(std::string_view bytes) {
+  return outcome_of(tracker::parse_box_mappings_text(bytes, "fuzz-box-mapping.json"));
+}
+
+std::vector<float> zeros(const std::vector<tracker::FeatureBlock>& layout) {
+  return std::vector<float>(static_cast<size_t>(tracker::feature_count(layout)), 0.0f);
+}
+
+Outcome smile_model(std::string_view bytes) {
+  Result<tracker::SmileModel> model = tracker::SmileModel::parse(bytes, "fuzz-smile.json");
+  if (!model) return model.error().message;
+  model->score(zeros(tracker::smile_feature_layout()));
+  return std::nullopt;
+}
+
+Outcome emotion_model(std::string_view bytes) {
+  Result<tracker::EmotionModel> model = tracker::EmotionModel::parse(bytes, "fuzz-emotion.json");
+  if (!model) return model.error().message;
+  model->probabilities(zeros(tracker::emotion_feature_layout()));
+  return std::nullopt;
+}
+
+// The libsvm text the two model files embed, on its own: the fuzzer reaches
+// libsvm's reader without having to keep a JSON document valid around it.
+Outcome libsvm_text(std::string_view bytes) {
+  Result<tracker::SvmModel> model = tracker::SvmModel::from_text(std::string(bytes), "fuzz.svm");
+  if (!model) return model.error().message;
+  // Both shipped models take a few hundred features; libsvm reads the ones
+  // a support vector names.
+  const std::vector<float> x(1024, 0.0f);
+  model->predict(x);
+  if (model->class_count() == 2) model->decision_value(x);
+  if (model->has_probability()) model->probabilities(x);
+  return std::nullopt;
+}
+
+// dlib's 68-point shape predictor (tracker.shape_model). LandmarkFitter only
+// loads from a path, so the bytes go into a memory file; its /proc/self/fd
+// path has no canonical name, so the model cache is neither read nor
+// written.
+Outcome shape_predictor(std::string_view bytes) {
+  const int fd = memfd_create("fuzz-shape-predictor", MFD_CLOEXEC);
+  if (fd < 0) return "memfd_create failed";
+  size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n <= 0) break;
+    done += static_cast<size_t>(n);
+  }
+  Outcome outcome = "write to the memory file failed";
+  if (done == bytes.size())
+    outcome = outcome_of(tracker::LandmarkFitter::load("/proc/self/fd/" + std::to_string(fd)));
+  ::close(fd);
+  return outcome;
+}
+
+constexpr std::array kTargets = {
+    Target{"config", config},
+    Target{"rig", rig},
+    Target{"output_url", output_url},
+    Target{"pose_model", pose_model},
+    Target{"pdm", pdm},
+    Target{"face3d", face3d},
+    Target{"box_mapping", box_mapping},
+    Target{"smile_model", smile_model},
+    Target{"emotion_model", emotion_model},
+    Target{"libsvm_text", libsvm_text},
+    Target{"shape_predictor", shape_predictor},
+};
+
+}  // namespace
+
+std::span<const Target> all_targets() {
+  return kTargets;
+}
+
+const Target* find_target(std::string_view name) {
+  const auto it = std::find_if(kTargets.begin(), kTargets.end(),
+                               [&](const Target& t) { return t.name == name; });
+  return it == kTargets.end() ? nullptr : &*it;
+}
+
+}  // namespace toonface::fuzz
