@@ -71,7 +71,7 @@ targets="\"rtp://127.0.0.1:$port\""
 [ -n "$v4l2_device" ] && targets+=", \"v4l2:$v4l2_device\""
 [ "$file_output" = 1 ] && targets+=", \"$work/soak.mkv\""
 
-write_config() {  # $1: the background's green, which a reload changes
+write_config() {  # $1: the background's green, $2: avatar.follow_s
   cat >"$work/soak.toml.tmp" <<EOF
 [input]
 source = "$(realpath "$clip")"
@@ -91,7 +91,9 @@ follow_s = $2
 EOF
   mv "$work/soak.toml.tmp" "$work/soak.toml"
 }
-write_config 160 0.05
+green=160
+follow=0.05
+write_config "$green" "$follow"
 
 echo "soak: $minutes min of $clip looped at ${size}, outputs [$targets]"
 echo "soak: a reload every ${reload_every_s} s (live, then restart, in turn), an RTP receiver" \
@@ -117,19 +119,24 @@ receivers=0
 start=$(date +%s)
 next_reload=$reload_every_s
 next_churn=$churn_every_s
-for ((t = 1; t <= duration_s; t++)); do
-  sleep $((start + t - $(date +%s))) 2>/dev/null || true
+minute=0
+# Wall-clock seconds, not iterations: on a busy machine an iteration can
+# take longer than its second.
+while sleep 1; do
+  t=$(($(date +%s) - start))
+  [ "$t" -le "$duration_s" ] || break
   kill -0 "$daemon" 2>/dev/null || { echo "soak: the daemon died" >&2; cat "$work/daemon.log" >&2; exit 1; }
   echo "$t $(rss_kb)" >>"$work/rss"
   if [ "$t" -ge "$next_reload" ]; then
     next_reload=$((t + reload_every_s))
     reloads=$((reloads + 1))
     if [ $((reloads % 2)) = 1 ]; then
-      write_config 160 "0.0$((reloads % 9 + 1))"  # the mapper's: applied live
+      follow="0.0$((reloads % 9 + 1))"  # the mapper's: applied live
     else
       restarts=$((restarts + 1))
-      write_config $((150 + reloads % 20)) 0.05  # the background: a new pipeline
+      green=$((green == 160 ? 150 : 160))  # the background: a new pipeline
     fi
+    write_config "$green" "$follow"
     kill -HUP "$daemon"
   fi
   if [ "$t" -ge "$next_churn" ]; then
@@ -145,9 +152,10 @@ for ((t = 1; t <= duration_s; t++)); do
       pids+=($!)
     fi
   fi
-  if [ $((t % 60)) = 0 ]; then
+  if [ $((t / 60)) -gt "$minute" ]; then
+    minute=$((t / 60))
     rss=$(rss_kb)
-    echo "soak: minute $((t / 60)): rss $rss kB (${previous_rss:+$((rss - previous_rss)) kB in the minute})"
+    echo "soak: minute $minute: rss $rss kB${previous_rss:+, $((rss - previous_rss)) kB in the minute}"
     previous_rss=$rss
   fi
 done
@@ -156,7 +164,13 @@ kill -TERM "$daemon"
 wait "$daemon" || { echo "soak: the daemon exited with $?" >&2; tail -5 "$work/daemon.log" >&2; }
 
 # Sums over the pipeline runs (each reload that restarts it ends one).
-awk -v reloads="$reloads" -v restarts="$restarts" -v receivers="$receivers" '
+# The daemon's own account of the reloads.
+live=$(grep -c "applied live" "$work/daemon.log" || true)
+rebuilt=$(grep -c "restarting the pipeline" "$work/daemon.log" || true)
+refused=$(grep -c "reload refused" "$work/daemon.log" || true)
+echo "soak: $reloads reloads sent ($restarts meant to restart): $live applied live, $rebuilt restarts," \
+  "$refused refused"
+awk -v receivers="$receivers" '
   /frames: captured/ {
     runs++
     for (i = 1; i <= NF; i++) {
@@ -171,7 +185,7 @@ awk -v reloads="$reloads" -v restarts="$restarts" -v receivers="$receivers" '
   }
   /not passed on by a sink/ { for (i = 1; i <= NF; i++) if ($i == "output:") not_passed += $(i + 1) }
   END {
-    printf "soak: %d pipeline runs, %d reloads (%d restarts), %d receivers\n", runs, reloads, restarts, receivers
+    printf "soak: %d pipeline runs, %d RTP receivers started\n", runs, receivers
     printf "soak: frames captured %d, dropped %d (slot) + %d (no buffer), rendered %d\n", captured, dropped_slot, dropped_buffer, rendered
     printf "soak: late ticks %d, repeated %d (camera output), output errors %d, not passed on by a sink %d\n", late, repeated, errors, not_passed
   }' "$work/daemon.log"

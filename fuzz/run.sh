@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer harnesses (fuzz/CMakeLists.txt) with clang in
 # build-fuzz, replays every saved crash input (fuzz/crashes/TARGET/*) through
-# them, then fuzzes each target for FUZZ_SECONDS, FUZZ_JOBS at a time, from
+# them and through tests/fuzz/ (built there too, on the same sanitized
+# parsers), then fuzzes each target for FUZZ_SECONDS, FUZZ_JOBS at a time, from
 # its seeds (fuzz/seeds/TARGET/) and the files toonface ships. Fails when a
 # saved input crashes or a harness finds a crash, a hang, a leak or an
 # out-of-memory, unless fuzz/known-crashes.txt lists it (a fix under way).
@@ -20,8 +21,8 @@ known=fuzz/known-crashes.txt
 
 echo "fuzz: building the harnesses in $build"
 cmake -S . -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DTOONFACE_FUZZ=ON -DTOONFACE_BUILD_TESTS=OFF -DTOONFACE_WERROR=ON >/dev/null
-cmake --build "$build" -j"$jobs" --target toonface_fuzzers >/dev/null
+  -DTOONFACE_FUZZ=ON -DTOONFACE_WERROR=ON >/dev/null
+cmake --build "$build" -j"$jobs" --target toonface_fuzzers test_fuzz >/dev/null
 
 if [ $# -gt 0 ]; then
   targets=("$@")
@@ -34,8 +35,9 @@ fi
 export ASAN_OPTIONS="detect_leaks=1:symbolize=1:${ASAN_OPTIONS:-}"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:symbolize=1:${UBSAN_OPTIONS:-}"
 # Per input: a parse of a few kilobytes takes microseconds, so 10 s is a
-# hang and 2 GB a runaway allocation (a 4-byte count asking for gigabytes).
-limits=(-timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048)
+# hang and an allocation of 256 MB a runaway count (4 bytes asking for
+# gigabytes; those below the limit would only slow the fuzzer down).
+limits=(-timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=256)
 
 # The files toonface ships that a target reads (large ones stay out: the
 # emotion model's 2.7 MB would slow every mutation; fuzz/seeds has it reduced).
@@ -92,7 +94,7 @@ for target in "${targets[@]}"; do
     key="$target/${input##*/}"
     report=$(mktemp)
     if "$build/fuzz/fuzz_$target" "${limits[@]}" "$input" >"$report" 2>&1; then
-      echo "ok      $key"
+      echo "ok      $key (no crash)"
     elif item=$(known_file "$key") && [ -n "$item" ]; then
       echo "KNOWN   $key: $item ($(grep -m1 -E 'SUMMARY|ERROR' "$report" || echo crashed))"
     else
@@ -103,6 +105,17 @@ for target in "${targets[@]}"; do
     rm -f "$report"
   done
 done
+
+# The same inputs through tests/fuzz/, which also wants each saved input
+# refused with an error and each seed answered as its name says, here with
+# the parsers' sanitizers and assertions on.
+echo "== fuzz: tests/fuzz/ on the sanitized parsers"
+if ! "$build/tests/test_fuzz" --gtest_brief=1 >"$build/test_fuzz.log" 2>&1; then
+  grep -E "Failure|FAILED|KNOWN| crashed| hung|: accepted" "$build/test_fuzz.log" | head -40
+  failed=1
+else
+  tail -1 "$build/test_fuzz.log"
+fi
 
 fuzz_one() {
   local target=$1 work="$build/fuzz-work/$1" dict

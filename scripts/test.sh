@@ -4,11 +4,10 @@
 #      video with real ffmpeg/ffprobe), then the V4L2 suite under qemu
 #      (tests/v4l2/; TOONFACE_V4L2_TESTS=0 skips it);
 #   2. the pipeline's threads under ThreadSanitizer, and the unit tests of
-#      common/, daemon/io/ and the pipeline under AddressSanitizer + UBSan,
-#      with the replay of the fuzz targets' saved crash inputs and seeds
-#      (tests/fuzz/);
-#   3. the libFuzzer harnesses (fuzz/run.sh: built with clang, every saved
-#      crash input replayed, each parser fuzzed for 20 s; about 3.5 minutes);
+#      common/, daemon/io/ and the pipeline under AddressSanitizer + UBSan;
+#   3. the libFuzzer harnesses (fuzz/run.sh: built with clang, the saved
+#      crash inputs and seeds replayed through the parsers under ASan + UBSan
+#      (tests/fuzz/), each parser fuzzed for 20 s; about 3.5 minutes);
 #   4. clang-format on every C++ file.
 # Its builds treat warnings as errors (TOONFACE_WERROR, off for users).
 # Needs ../shared/data beside the checkout (or TOONFACE_DATA).
@@ -47,15 +46,14 @@ cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTOONFACE_SANITIZE=t
 cmake --build build-tsan -j"$jobs" --target test_pipeline
 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" build-tsan/tests/test_pipeline
 
-echo "== AddressSanitizer + UBSan: common, io, pipeline, the fuzz targets' inputs"
+echo "== AddressSanitizer + UBSan: common, io, pipeline"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTOONFACE_SANITIZE=address,undefined \
   -DTOONFACE_WERROR=ON >/dev/null
-cmake --build build-asan -j"$jobs" --target test_common test_io test_pipeline test_fuzz
+cmake --build build-asan -j"$jobs" --target test_common test_io test_pipeline
 export ASAN_OPTIONS="detect_leaks=1" UBSAN_OPTIONS="halt_on_error=1 print_stacktrace=1"
 build-asan/tests/test_common
 build-asan/tests/test_io
 build-asan/tests/test_pipeline
-build-asan/tests/test_fuzz
 unset ASAN_OPTIONS UBSAN_OPTIONS
 
 echo "== fuzzing: every parser of outside input (fuzz/run.sh)"

@@ -36,6 +36,11 @@ toonface_test_folder(avatar toonface_avatar opencv_imgcodecs)
 toonface_test_folder(daemon toonface_daemon)
 # The fuzz targets' saved crash inputs and seeds (fuzz/), replayed.
 toonface_test_folder(fuzz toonface_fuzz_targets)
+if(TOONFACE_FUZZ)
+  # fuzz/run.sh's build: the targets are instrumented for the fuzzer.
+  target_compile_options(test_fuzz PRIVATE -fsanitize=address,undefined)
+  target_link_options(test_fuzz PRIVATE -fsanitize=address,undefined,fuzzer-no-link)
+endif()
 add_dependencies(test_daemon toonface)  # the --preview tests run the binary
 
 # The pipeline's threads with fake stages, built from its own sources so the

@@ -3,7 +3,8 @@
 // crash; the seeds (fuzz/seeds/TARGET/) and the shipped files must give the
 // answer their names say, which is also what shows that each target feeds
 // the parser it is named after. Runs in the normal build (the daemon's own
-// objects) and in the ASan + UBSan build (scripts/test.sh).
+// objects) and in fuzz/run.sh's build (the parsers under ASan + UBSan, with
+// their libraries' assertions on).
 //
 // Each input runs in a child process, so that a crash is reported as that
 // input's failure and the other inputs still run.
@@ -24,6 +25,15 @@
 #include <vector>
 
 #include "fuzz/targets.hpp"
+
+// GCC says __SANITIZE_ADDRESS__, clang __has_feature.
+#if defined(__SANITIZE_ADDRESS__)
+#define TOONFACE_REPLAY_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define TOONFACE_REPLAY_ASAN 1
+#endif
+#endif
 
 namespace toonface::fuzz {
 namespace {
@@ -52,7 +62,7 @@ struct Attempt {
 // whose shadow memory needs an address space of terabytes, the limit is
 // max_allocation_size_mb below instead.
 void limit_memory() {
-#if !defined(__SANITIZE_ADDRESS__)
+#if !defined(TOONFACE_REPLAY_ASAN)
   const rlimit limit{2048ul << 20, 2048ul << 20};
   setrlimit(RLIMIT_AS, &limit);
 #endif
@@ -255,7 +265,7 @@ TEST(FuzzTargets, ShippedFilesAreAccepted) {
 }  // namespace
 }  // namespace toonface::fuzz
 
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(TOONFACE_REPLAY_ASAN)
 // An allocation above 2 GB is reported as an error rather than made (see
 // limit_memory()).
 extern "C" const char* __asan_default_options() {
