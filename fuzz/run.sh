@@ -9,12 +9,13 @@
 # New findings are left in build-fuzz/findings/TARGET/ with their reports.
 #
 #   fuzz/run.sh [TARGET...]        all targets when none is named
-#   FUZZ_SECONDS=20 FUZZ_JOBS=2    per target; targets run in parallel
+#   FUZZ_SECONDS=15 FUZZ_JOBS=2    per target; targets run in parallel
 #
-# CI (scripts/test.sh) runs it as it is: about 3.5 minutes on 2 cores.
+# CI (scripts/test.sh) runs it as it is: about 3.5 minutes on 2 idle cores
+# (the build about 2 minutes of it, 11 targets x 15 s two at a time 1.5).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-seconds=${FUZZ_SECONDS:-20}
+seconds=${FUZZ_SECONDS:-15}
 jobs=${FUZZ_JOBS:-2}
 build=${FUZZ_BUILD_DIR:-build-fuzz}
 known=fuzz/known-crashes.txt

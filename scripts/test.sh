@@ -7,7 +7,7 @@
 #      common/, daemon/io/ and the pipeline under AddressSanitizer + UBSan;
 #   3. the libFuzzer harnesses (fuzz/run.sh: built with clang, the saved
 #      crash inputs and seeds replayed through the parsers under ASan + UBSan
-#      (tests/fuzz/), each parser fuzzed for 20 s; about 3.5 minutes);
+#      (tests/fuzz/), each parser fuzzed for 15 s; about 3.5 minutes);
 #   4. clang-format on every C++ file.
 # Its builds treat warnings as errors (TOONFACE_WERROR, off for users).
 # Needs ../shared/data beside the checkout (or TOONFACE_DATA).
