@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <type_traits>
 
@@ -84,6 +85,56 @@ bool get_vector(std::istream& in, std::vector<T>& v, std::uint64_t limit) {
   return static_cast<bool>(
       in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T))));
 }
+
+// dlib's deserialize of a vector or a matrix resizes it to the count the
+// file gives before it reads a single element, so a damaged model file of a
+// few hundred bytes made it allocate and zero gigabytes before failing
+// (fuzz/crashes/shape_predictor/). Every element takes at least one byte of
+// the file, so a count above what is left of it is refused before anything
+// is allocated. The format is dlib's: the containers are read level by level
+// here, their elements (numbers, splits, points) by dlib. Throws
+// dlib::serialization_error, as dlib's own reader does.
+class BoundedReader {
+ public:
+  explicit BoundedReader(std::istream& in) : in_(in) {
+    const std::streampos start = in.tellg();
+    in.seekg(0, std::ios::end);
+    end_ = in.tellg();
+    in.seekg(start);
+  }
+
+  template <typename T, typename ReadOne>
+  void vector(std::vector<T>& v, ReadOne read_one) {
+    unsigned long n = 0;
+    dlib::deserialize(n, in_);
+    v.resize(bounded(n));
+    for (T& item : v) read_one(item);
+  }
+
+  void column(dlib::matrix<float, 0, 1>& m) {
+    long rows = 0, cols = 0;
+    dlib::deserialize(rows, in_);
+    dlib::deserialize(cols, in_);
+    // dlib's newer format writes the sizes negated.
+    if (rows < -std::numeric_limits<long>::max() || cols < -std::numeric_limits<long>::max() ||
+        std::abs(cols) != 1)
+      throw dlib::serialization_error("a column vector's sizes are wrong");
+    m.set_size(static_cast<long>(bounded(static_cast<unsigned long>(std::abs(rows)))));
+    for (long i = 0; i < m.size(); ++i) dlib::deserialize(m(i), in_);
+  }
+
+ private:
+  unsigned long bounded(unsigned long n) {
+    const std::streamoff at = in_.tellg();
+    if (at < 0 || at > end_ || n > static_cast<unsigned long>(end_ - at))
+      throw dlib::serialization_error("a count of " + std::to_string(n) +
+                                      " is more than the file holds");
+    return n;
+  }
+
+  std::istream& in_;
+  std::streamoff end_ = 0;
+};
 
 }  // namespace
 
@@ -317,10 +368,22 @@ Result<LandmarkFitter> LandmarkFitter::load(const std::string& model_path) {
       return Error{model_path + ": shape predictor format version " + std::to_string(version) +
                    ", expected 1"};
     }
-    dlib::deserialize(impl->initial_shape, in);
-    dlib::deserialize(impl->forests, in);
-    dlib::deserialize(impl->anchor_idx, in);
-    dlib::deserialize(impl->deltas, in);
+    BoundedReader read(in);
+    read.column(impl->initial_shape);
+    read.vector(impl->forests, [&](std::vector<dlib::impl::regression_tree>& forest) {
+      read.vector(forest, [&](dlib::impl::regression_tree& tree) {
+        read.vector(tree.splits, [&](dlib::impl::split_feature& split) {
+          deserialize(split, in);  // dlib's, found by argument-dependent lookup
+        });
+        read.vector(tree.leaf_values, [&](dlib::matrix<float, 0, 1>& leaf) { read.column(leaf); });
+      });
+    });
+    read.vector(impl->anchor_idx, [&](std::vector<unsigned long>& anchors) {
+      read.vector(anchors, [&](unsigned long& a) { dlib::deserialize(a, in); });
+    });
+    read.vector(impl->deltas, [&](std::vector<dlib::vector<float, 2>>& deltas) {
+      read.vector(deltas, [&](dlib::vector<float, 2>& d) { dlib::deserialize(d, in); });
+    });
   } catch (const std::exception& e) {
     // dlib's messages span several lines; the first one says what broke.
     std::string what = e.what();

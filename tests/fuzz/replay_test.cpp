@@ -54,6 +54,7 @@ enum class Outcome { kRejected, kAccepted, kCrashed, kHung };
 struct Attempt {
   Outcome outcome;
   std::string detail;  // the error, or how the child ended
+  long peak_rss_mb = 0;
 };
 
 // A bad count in a model file can ask for gigabytes (libsvm's total_sv
@@ -97,6 +98,7 @@ Attempt run_isolated(const Target& target, const std::string& bytes) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   std::string message;
   int status = 0;
+  rusage usage{};
   bool ended = false;
   while (!ended) {
     pollfd p{pipe_fds[0], POLLIN, 0};
@@ -105,7 +107,7 @@ Attempt run_isolated(const Target& target, const std::string& bytes) {
       const ssize_t n = read(pipe_fds[0], buffer, sizeof buffer);
       if (n > 0) message.append(buffer, static_cast<size_t>(n));
     }
-    ended = waitpid(pid, &status, WNOHANG) == pid;
+    ended = wait4(pid, &status, WNOHANG, &usage) == pid;
     if (!ended && std::chrono::steady_clock::now() > deadline) {
       kill(pid, SIGKILL);
       waitpid(pid, &status, 0);
@@ -117,13 +119,18 @@ Attempt run_isolated(const Target& target, const std::string& bytes) {
   for (ssize_t n; (n = read(pipe_fds[0], buffer, sizeof buffer)) > 0;)
     message.append(buffer, static_cast<size_t>(n));
   close(pipe_fds[0]);
+  const long peak_rss_mb = usage.ru_maxrss / 1024;
   if (WIFEXITED(status) && WEXITSTATUS(status) == kExitRejected)
-    return {Outcome::kRejected, message};
-  if (WIFEXITED(status) && WEXITSTATUS(status) == kExitAccepted) return {Outcome::kAccepted, ""};
+    return {Outcome::kRejected, message, peak_rss_mb};
+  if (WIFEXITED(status) && WEXITSTATUS(status) == kExitAccepted)
+    return {Outcome::kAccepted, "", peak_rss_mb};
   if (WIFSIGNALED(status))
-    return {Outcome::kCrashed, std::string("killed by ") + strsignal(WTERMSIG(status))};
-  return {Outcome::kCrashed, "exit code " + std::to_string(WEXITSTATUS(status)) +
-                                 " (a sanitizer report or an abort: see the output above)"};
+    return {Outcome::kCrashed, std::string("killed by ") + strsignal(WTERMSIG(status)),
+            peak_rss_mb};
+  return {Outcome::kCrashed,
+          "exit code " + std::to_string(WEXITSTATUS(status)) +
+              " (a sanitizer report or an abort: see the output above)",
+          peak_rss_mb};
 }
 
 std::string describe(const Attempt& run) {
@@ -226,6 +233,10 @@ TEST_P(FuzzTarget, SavedCrashInputsAreRefusedWithoutCrashing) {
       continue;
     }
     EXPECT_EQ(run.outcome, Outcome::kRejected) << "fuzz/crashes/" << key << ": " << describe(run);
+    // Refused, but not after taking the memory a bad count asks for (the
+    // child starts with this process's own few tens of MB).
+    EXPECT_LT(run.peak_rss_mb, 256) << "fuzz/crashes/" << key << ": a " << read_file(input).size()
+                                    << "-byte input took " << run.peak_rss_mb << " MB";
   }
 }
 
