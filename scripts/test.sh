@@ -6,7 +6,10 @@
 #   2. the pipeline's threads under ThreadSanitizer, and the unit tests of
 #      common/, daemon/io/, the pipeline and the config loader under
 #      AddressSanitizer + UBSan;
-#   3. clang-format on every C++ file.
+#   3. the libFuzzer harnesses (fuzz/run.sh: built with clang, the saved
+#      crash inputs and seeds replayed through the parsers under ASan + UBSan
+#      (tests/fuzz/), each parser fuzzed for 15 s; about 3.5 minutes);
+#   4. clang-format on every C++ file.
 # Its builds treat warnings as errors (TOONFACE_WERROR, off for users).
 # Needs ../shared/data beside the checkout (or TOONFACE_DATA).
 set -euo pipefail
@@ -53,4 +56,8 @@ build-asan/tests/test_common
 build-asan/tests/test_io
 build-asan/tests/test_pipeline
 build-asan/tests/test_config
+unset ASAN_OPTIONS UBSAN_OPTIONS
+
+echo "== fuzzing: every parser of outside input (fuzz/run.sh)"
+FUZZ_JOBS="$jobs" bash fuzz/run.sh
 echo "== all tests passed"

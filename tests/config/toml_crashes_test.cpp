@@ -18,11 +18,14 @@ namespace {
 namespace fs = std::filesystem;
 using testing::TempDir;
 
+// The saved fuzzer findings of the config target that crashed toml++
+// (fuzz/README.md, "Inputs that crashed toml++").
+const fs::path kCrashDir = fs::path(TOONFACE_SOURCE_DIR) / "fuzz/crashes/config";
+
 std::vector<fs::path> crash_inputs() {
   std::vector<fs::path> files;
-  for (const auto& entry :
-       fs::directory_iterator(fs::path(TOONFACE_SOURCE_DIR) / "tests/data/toml-crashes"))
-    if (entry.path().extension() == ".toml") files.push_back(entry.path());
+  for (const auto& entry : fs::directory_iterator(kCrashDir))
+    if (entry.path().filename().string().starts_with("toml-")) files.push_back(entry.path());
   std::sort(files.begin(), files.end());
   return files;
 }
@@ -31,7 +34,7 @@ std::vector<fs::path> crash_inputs() {
 // sees it (toml++'s own messages say "Error while parsing ...").
 TEST(TomlCrashes, EveryCrashInputIsOneLineNamingTheFile) {
   const auto files = crash_inputs();
-  ASSERT_GE(files.size(), 7u);
+  ASSERT_GE(files.size(), 8u);
   for (const fs::path& file : files) {
     auto loaded = load_config(file.string());
     ASSERT_FALSE(loaded.ok()) << file;
@@ -50,23 +53,24 @@ TEST(TomlCrashes, EveryCrashInputIsOneLineNamingTheFile) {
 }
 
 TEST(TomlCrashes, EachIsTheHazardItIsNamedFor) {
-  const fs::path dir = fs::path(TOONFACE_SOURCE_DIR) / "tests/data/toml-crashes";
   auto problem_of = [&](const char* name) {
-    const auto hazard = find_toml_hazard(testing::read_file(dir / name));
+    const auto hazard = find_toml_hazard(testing::read_file(kCrashDir / name));
     return hazard ? std::to_string(hazard->line) + ":" + std::to_string(hazard->column) + " " +
                         hazard->problem
                   : std::string("none");
   };
-  EXPECT_EQ(problem_of("utf8-d1-8f.toml"), "1:1 a non-ASCII character outside a string or comment");
-  EXPECT_EQ(problem_of("header-without-key.toml"), "1:1 a table header needs a name after '['");
-  EXPECT_EQ(problem_of("datetime-without-time.toml"),
+  EXPECT_EQ(problem_of("toml-invalid-utf8-d1-8f"),
+            "1:1 a non-ASCII character outside a string or comment");
+  EXPECT_EQ(problem_of("toml-table-header-newline"), "1:1 a table header needs a name after '['");
+  EXPECT_EQ(problem_of("toml-table-header-percent"), "1:1 a table header needs a name after '['");
+  EXPECT_EQ(problem_of("toml-datetime-t-colon"),
             "1:13 a date-time needs a time (HH:MM:SS) after its 'T'");
-  EXPECT_EQ(problem_of("array-closed-by-brace.toml"), "1:4 '}' closes a '['");
-  EXPECT_EQ(problem_of("quote-inside-a-bare-value.toml"),
+  EXPECT_EQ(problem_of("toml-array-closed-by-brace"), "1:4 '}' closes a '['");
+  EXPECT_EQ(problem_of("toml-quote-inside-a-bare-value"),
             "1:11 a non-ASCII character outside a string or comment");
-  EXPECT_EQ(problem_of("non-ascii-after-line-ending-backslash.toml"),
+  EXPECT_EQ(problem_of("toml-non-ascii-after-line-ending-backslash"),
             "2:1 a non-ASCII character right after a line-ending backslash");
-  EXPECT_EQ(problem_of("non-ascii-after-a-backslash.toml"),
+  EXPECT_EQ(problem_of("toml-non-ascii-after-a-backslash"),
             "1:8 a non-ASCII character right after a backslash");
 }
 

@@ -238,8 +238,9 @@ std::string make_clip(const TempDir& dir, const std::string& name, const std::st
 std::vector<std::string> toml_crash_inputs() {
   std::vector<std::string> files;
   for (const auto& entry :
-       std::filesystem::directory_iterator(source_dir() / "tests/data/toml-crashes"))
-    if (entry.path().extension() == ".toml") files.push_back(entry.path().string());
+       std::filesystem::directory_iterator(source_dir() / "fuzz/crashes/config"))
+    if (entry.path().filename().string().starts_with("toml-"))
+      files.push_back(entry.path().string());
   std::sort(files.begin(), files.end());
   return files;
 }
@@ -428,12 +429,12 @@ TEST(BadInput, ConfigValuesAreCheckedAtLoad) {
   }
 }
 
-// Each input that crashed toml++ (tests/data/toml-crashes/): one line
+// Each input that crashed toml++ (fuzz/crashes/config/toml-*): one line
 // naming the file, exit 2, for every command that reads a config.
 TEST(BadInput, TomlCrashInputsAreOneLineAndExit2) {
   TempDir dir;
   const auto files = toml_crash_inputs();
-  ASSERT_GE(files.size(), 7u);
+  ASSERT_GE(files.size(), 8u);
   for (const std::string& file : files) {
     const auto r = run(toonface_exe() + " run --config " + shell_quote(file), dir.path());
     expect_one_line_error(r, 2, file + ":");
