@@ -8,10 +8,11 @@
 # run. Figures are printed, not judged (the goal on an idle machine: growth
 # under 50 kB/min after the warm-up, 0 late ticks at 640x480).
 #
-#   bench/soak.sh [--minutes N] [--warmup S] [--clip FILE] [--size WxH] [--file-output]
+#   bench/soak.sh [--minutes N] [--warmup S] [--clip FILE] [--size WxH] [--file-output [mkv|mp4]]
 #                 [--reload-every S] [--churn-every S] [--build DIR]
 #
-# --file-output adds an .mkv target (the recording's own memory shows then).
+# --file-output adds a file target, .mkv unless mp4 is given (the recording's
+# own memory shows then).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -29,7 +30,14 @@ while [ $# -gt 0 ]; do
     --warmup) warmup_s=$2; shift 2 ;;
     --clip) clip=$2; shift 2 ;;
     --size) size=$2; shift 2 ;;
-    --file-output) file_output=1; shift ;;
+    --file-output)
+      file_output=mkv
+      shift
+      if [ $# -gt 0 ] && { [ "$1" = mkv ] || [ "$1" = mp4 ]; }; then
+        file_output=$1
+        shift
+      fi
+      ;;
     --reload-every) reload_every_s=$2; shift 2 ;;
     --churn-every) churn_every_s=$2; shift 2 ;;
     --build) build=$2; shift 2 ;;
@@ -69,7 +77,7 @@ done
 port=$((20000 + (RANDOM % 10000) * 2))  # even: RTCP goes beside it
 targets="\"rtp://127.0.0.1:$port\""
 [ -n "$v4l2_device" ] && targets+=", \"v4l2:$v4l2_device\""
-[ "$file_output" = 1 ] && targets+=", \"$work/soak.mkv\""
+[ "$file_output" != 0 ] && targets+=", \"$work/soak.$file_output\""
 
 write_config() {  # $1: the background's green, $2: avatar.follow_s
   cat >"$work/soak.toml.tmp" <<EOF

@@ -306,6 +306,9 @@ Result<LoadedConfig> validate_config(Config config, const std::string& origin) {
   }
   if (out.bitrate_kbps < 100 || out.bitrate_kbps > 50000)
     return Error{key_error(origin, "output.bitrate_kbps", "must be 100..50000")};
+  if (out.reopen_interval_ms != 0 &&
+      (out.reopen_interval_ms < 100 || out.reopen_interval_ms > 600000))
+    return Error{key_error(origin, "output.reopen_interval_ms", "must be 0 or 100..600000")};
   if (out.v4l2_format != "yuyv" && out.v4l2_format != "i420")
     return Error{key_error(origin, "output.v4l2_format", "must be \"yuyv\" or \"i420\"")};
 
@@ -428,6 +431,8 @@ Result<LoadedConfig> parse_config(const std::string& toml_text, const std::strin
     config.output.sdp_path = r.get("sdp", config.output.sdp_path);
     config.output.bitrate_kbps = r.get("bitrate_kbps", config.output.bitrate_kbps);
     config.output.v4l2_format = r.get("v4l2_format", config.output.v4l2_format);
+    config.output.reopen_interval_ms =
+        r.get("reopen_interval_ms", config.output.reopen_interval_ms);
     r.reject_unknown();
     if (r.failed()) return Error{r.error()};
   }

@@ -41,6 +41,10 @@ struct OutputConfig {
   std::string sdp_path;  // required when a target is rtp://
   int bitrate_kbps = 2000;
   std::string v4l2_format = "yuyv";  // "yuyv" or "i420"
+  // A daemon's output that cannot open (a virtual camera not loaded yet, a
+  // full disk) is tried again this often while the others run; 0: it is
+  // left out until the next reload.
+  int reopen_interval_ms = 5000;
 
   bool operator==(const OutputConfig&) const = default;
 };

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstring>
@@ -81,8 +82,26 @@ void log_waiting_for_camera(const InputConfig& input, const Error& why) {
       why.message, input.reopen_interval_ms);
 }
 
+// An output left out: said once (at the start, or when it first fails at
+// a commit); a retry that fails again says nothing more.
+void log_missing_output(const std::string& target, const Error& why, const OutputConfig& output,
+                        bool already_missing) {
+  if (already_missing) {
+    spdlog::debug("output {} still cannot open: {}", target, why.message);
+  } else if (output.reopen_interval_ms > 0) {
+    spdlog::error("output {}: {}; running without it, trying again every {} ms", target,
+                  why.message, output.reopen_interval_ms);
+  } else {
+    spdlog::error("output {}: {}; running without it until the next reload", target, why.message);
+  }
+}
+
+bool contains(const std::vector<std::string>& list, const std::string& item) {
+  return std::find(list.begin(), list.end(), item) != list.end();
+}
+
 Result<NextParts> prepare(const Config& next, const RunningSummary* running,
-                          const std::function<bool()>& cancelled) {
+                          const std::function<bool()>& cancelled, FailedOutput failed_output) {
   auto stopped = [&] { return cancelled && cancelled(); };
   const Error kCancelled{"the daemon is stopping"};
   NextParts parts;
@@ -134,6 +153,7 @@ Result<NextParts> prepare(const Config& next, const RunningSummary* running,
     auto spec = io::parse_output_url(target);
     if (!spec.ok()) return spec.error();
     NextSink sink;
+    sink.target = target;
     sink.key = sink_key(spec.value(), next.output);
     for (std::size_t i = 0; i < claimed.size(); ++i) {
       if (!claimed[i] && running->sink_keys[i] == sink.key) {
@@ -144,22 +164,30 @@ Result<NextParts> prepare(const Config& next, const RunningSummary* running,
       }
     }
     if (sink.from != NextSink::From::kRunning) {
+      Status usable = Status::success();
       if (running != nullptr && spec.value().kind != io::SinkKind::kFile) {
-        if (const Status usable = check_output_for_commit(spec.value(), next.output); !usable.ok())
-          return usable.error();
+        usable = check_output_for_commit(spec.value(), next.output);
         sink.from = NextSink::From::kAtCommit;
         sink.spec = spec.value();
       } else {
         if (spec.value().kind == io::SinkKind::kFile)
           sink.file = next_recording_path(spec.value().target);
         auto opened = open_output(spec.value(), next.output, sink.file);
-        if (!opened.ok()) {
+        if (opened.ok()) {
+          sink.sink = std::move(opened.value());
+        } else {
           // The name taken for it goes too.
           std::error_code ignored;
           if (!sink.file.empty()) fs::remove(sink.file, ignored);
-          return opened.error();
+          usable = opened.error();
         }
-        sink.sink = std::move(opened.value());
+      }
+      if (!usable.ok()) {
+        if (failed_output == FailedOutput::kRefuse) return usable.error();
+        log_missing_output(target, usable.error(), next.output,
+                           running != nullptr && contains(running->missing_targets, target));
+        parts.missing_targets.push_back(target);
+        continue;
       }
     }
     parts.sinks.push_back(std::move(sink));
@@ -172,7 +200,7 @@ Result<NextParts> prepare(const Config& next, const RunningSummary* running,
 }  // namespace
 
 RunningSummary summary_of(const RunningParts& running) {
-  return RunningSummary{running.config, running.sink_keys};
+  return RunningSummary{running.config, running.sink_keys, running.missing_targets};
 }
 
 bool needs_restart(const Config& running, const Config& next) {
@@ -181,12 +209,13 @@ bool needs_restart(const Config& running, const Config& next) {
 }
 
 Result<NextParts> prepare_restart(const Config& next, const RunningSummary& running,
-                                  const std::function<bool()>& cancelled) {
-  return prepare(next, &running, cancelled);
+                                  const std::function<bool()>& cancelled,
+                                  FailedOutput failed_output) {
+  return prepare(next, &running, cancelled, failed_output);
 }
 
 Result<RunningParts> start_parts(const Config& config) {
-  auto next = prepare(config, nullptr, {});
+  auto next = prepare(config, nullptr, {}, FailedOutput::kLeaveOut);
   if (!next.ok()) return next.error();
   RunningParts running;
   running.config = config;
@@ -238,6 +267,7 @@ Status commit_restart(RunningParts& running, NextParts next) {
   }
   std::vector<std::unique_ptr<io::FrameSink>> sinks;
   std::vector<std::string> keys, files;
+  std::vector<std::string> missing = std::move(next.missing_targets);
   for (NextSink& sink : next.sinks) {
     if (sink.from == NextSink::From::kRunning) {
       sinks.push_back(std::move(old_sinks[sink.running_index]));
@@ -249,9 +279,10 @@ Status commit_restart(RunningParts& running, NextParts next) {
       auto opened = open_output(sink.spec, next.config.output, "");
       if (!opened.ok()) {
         // Checked while the reload could be refused; failing now, it is
-        // left out of this run rather than ending the daemon.
-        spdlog::error("output {}: {}; running without it until the next reload", sink.spec.target,
-                      opened.error().message);
+        // left out (and tried again) rather than ending the daemon.
+        log_missing_output(sink.target, opened.error(), next.config.output,
+                           contains(running.missing_targets, sink.target));
+        missing.push_back(sink.target);
         continue;
       }
       sinks.push_back(std::move(opened.value()));
@@ -262,6 +293,7 @@ Status commit_restart(RunningParts& running, NextParts next) {
   running.parts.sinks = std::move(sinks);
   running.sink_keys = std::move(keys);
   running.sink_files = std::move(files);
+  running.missing_targets = std::move(missing);
   running.config = std::move(next.config);
   next.sinks.clear();
   return Status::success();

@@ -20,6 +20,13 @@
 // closed; checked beforehand). Should the camera then not open, the pipeline
 // waits for it, as at a start without it.
 //
+// An output that cannot open at the start (a virtual camera whose module is
+// not loaded yet, a folder not there) does not stop the daemon: it is said
+// once, the others run, and it is tried again every
+// output.reopen_interval_ms (a restart that carries everything else over,
+// once it opens; 0: left out until the next reload). A reload that names an
+// output that cannot open is refused, as any other part that cannot be made.
+//
 // File outputs are never overwritten: a file target whose settings changed
 // is finalized, and the next run writes the next numbered name, NAME-2.EXT,
 // NAME-3.EXT, ...; a start that finds NAME.EXT already there does the same.
@@ -43,8 +50,9 @@ namespace toonface::daemon {
 struct RunningParts {
   Config config;
   PipelineParts parts;
-  std::vector<std::string> sink_keys;   // per sink of parts.sinks: its target and settings
-  std::vector<std::string> sink_files;  // per sink: the file it writes ("" for RTP, V4L2)
+  std::vector<std::string> sink_keys;        // per sink of parts.sinks: its target and settings
+  std::vector<std::string> sink_files;       // per sink: the file it writes ("" for RTP, V4L2)
+  std::vector<std::string> missing_targets;  // outputs that could not open, tried again
 };
 
 // What prepare_restart() reads of the running parts: a copy, taken by the
@@ -52,6 +60,7 @@ struct RunningParts {
 struct RunningSummary {
   Config config;
   std::vector<std::string> sink_keys;
+  std::vector<std::string> missing_targets;
 };
 RunningSummary summary_of(const RunningParts& running);
 
@@ -59,6 +68,7 @@ RunningSummary summary_of(const RunningParts& running);
 struct NextSink {
   enum class From { kRunning, kOpened, kAtCommit };
   From from = From::kOpened;
+  std::string target;  // the config's URL
   std::string key;
   std::size_t running_index = 0;        // kRunning: which of the running sinks
   std::unique_ptr<io::FrameSink> sink;  // kOpened
@@ -79,7 +89,14 @@ struct NextParts {
   std::unique_ptr<tracker::FaceTracker> tracker;  // null: the running one
   std::optional<avatar::Rig> rig;                 // set: a new renderer with it
   std::vector<NextSink> sinks;
+  // Outputs that could not open (FailedOutput::kLeaveOut), not in `sinks`.
+  std::vector<std::string> missing_targets;
 };
+
+// What prepare_restart() does with an output that cannot open: a reload is
+// refused (kRefuse); the start and the retries of missing outputs run
+// without it (kLeaveOut).
+enum class FailedOutput { kRefuse, kLeaveOut };
 
 // Whether the change from `running` to `next` needs new parts (a restart),
 // rather than being applied live ([avatar]'s mapper settings, [log]).
@@ -91,12 +108,14 @@ bool needs_restart(const Config& running, const Config& next);
 // a rig that is not a rig, a file that cannot be created): the reload is
 // refused, and nothing of it is left.
 Result<NextParts> prepare_restart(const Config& next, const RunningSummary& running,
-                                  const std::function<bool()>& cancelled);
+                                  const std::function<bool()>& cancelled,
+                                  FailedOutput failed_output = FailedOutput::kRefuse);
 
 // The first start, on the render loop's thread: every part is made. A
 // camera that is not there is no error: the source stays null and the
-// capture thread waits for it (logged here, once). Other failures (a file
-// input, a model, an output) are returned, and nothing is left behind.
+// capture thread waits for it (logged here, once); nor is an output that
+// cannot open (left out, logged once, tried again). Other failures (a file
+// input, a model, a rig) are returned, and nothing is left behind.
 Result<RunningParts> start_parts(const Config& config);
 
 // On the render loop's thread, the running pipeline stopped (its parts held

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 #include <systemd/sd-daemon.h>
 
+#include <chrono>
 #include <exception>
 
 #include "daemon/assemble.hpp"
@@ -62,20 +63,68 @@ Config Reloader::current_config() const {
 
 void Reloader::work() {
   for (;;) {
+    bool retry = false;
     {
       std::unique_lock lock(mutex_);
-      changed_.wait(lock, [this] { return (wanted_ && !handing_over_) || quitting_; });
+      const auto reload_wanted = [this] { return (wanted_ && !handing_over_) || quitting_; };
+      const int retry_ms = running_.config.output.reopen_interval_ms;
+      if (!running_.missing_targets.empty() && retry_ms > 0) {
+        retry = !changed_.wait_for(lock, std::chrono::milliseconds(retry_ms), reload_wanted);
+        if (retry && handing_over_) continue;
+      } else {
+        changed_.wait(lock, reload_wanted);
+      }
       if (quitting_) return;
-      wanted_ = false;
+      if (!retry) wanted_ = false;
     }
     // Nothing thrown leaves this thread: a reload that throws is refused.
     try {
-      reload_once();
+      if (retry)
+        retry_missing_outputs();
+      else
+        reload_once();
     } catch (const std::exception& e) {
-      spdlog::error("reload refused, keeping the current pipeline: {}", e.what());
+      spdlog::error("{}, keeping the current pipeline: {}",
+                    retry ? "outputs not tried again" : "reload refused", e.what());
       sd_notify(0, "READY=1");
     }
   }
+}
+
+bool Reloader::hand_over(NextParts parts) {
+  if (quitting_) {
+    discard(parts);
+    return false;
+  }
+  ready_ = std::move(parts);
+  handing_over_ = true;
+  // Under the lock with ready_: the main thread, which clears the stop
+  // after taking the parts, cannot take them before the stop is set.
+  control_.stop = true;
+  return true;
+}
+
+void Reloader::retry_missing_outputs() {
+  RunningSummary running;
+  {
+    std::lock_guard lock(mutex_);
+    running = running_;
+  }
+  // The running config again: what is running is carried over, what is
+  // missing is opened anew (and stays missing if it still cannot open).
+  auto prepared = prepare_restart(
+      running.config, running, [this] { return quitting_.load(); }, FailedOutput::kLeaveOut);
+  if (!prepared.ok()) {
+    spdlog::debug("outputs not tried again: {}", prepared.error().message);
+    return;
+  }
+  if (prepared.value().missing_targets.size() >= running.missing_targets.size()) {
+    discard(prepared.value());
+    return;
+  }
+  std::lock_guard lock(mutex_);
+  if (hand_over(std::move(prepared.value())))
+    spdlog::info("an output that could not open is ready: restarting the pipeline with it");
 }
 
 void Reloader::reload_once() {
@@ -128,16 +177,8 @@ void Reloader::reload_once() {
     return;
   }
   std::unique_lock lock(mutex_);
-  if (quitting_) {
-    discard(prepared.value());
-    return;
-  }
+  if (!hand_over(std::move(prepared.value()))) return;
   set_log_level(next.log.level);
-  ready_ = std::move(prepared.value());
-  handing_over_ = true;
-  // Under the lock with ready_: the main thread, which clears the stop
-  // after taking the parts, cannot take them before the stop is set.
-  control_.stop = true;
   spdlog::info("reloaded {}: restarting the pipeline with the new input, output or tracker",
                config_path_);
 }

@@ -16,6 +16,10 @@
 // made) logs one line, "reload refused, ...: WHY", and leaves the running
 // pipeline as it was. Requests that come while one is handled are handled
 // after it, once.
+//
+// Outputs that could not open (RunningParts::missing_targets) are tried
+// again on this thread every output.reopen_interval_ms, with the running
+// config; once one opens, the pipeline restarts with it as for a reload.
 #pragma once
 
 #include <atomic>
@@ -62,6 +66,10 @@ class Reloader {
  private:
   void work();
   void reload_once();
+  void retry_missing_outputs();
+  // Under mutex_: puts prepared parts up for the main thread and stops the
+  // running pipeline; false (the parts discarded) when quitting.
+  bool hand_over(NextParts parts);
 
   const std::string config_path_;
   PipelineControl& control_;

@@ -116,7 +116,18 @@ class EncoderSink final : public FrameSink {
       rc = avio_open2(&output_->pb, io_url.c_str(), AVIO_FLAG_WRITE, nullptr, nullptr);
       if (rc < 0) return fail(av_error_string(rc));
     }
-    rc = avformat_write_header(output_.get(), nullptr);
+    // A file must survive the daemon being killed: fragmented MP4 (a moov
+    // without samples first, then a fragment per keyframe, i.e. per second)
+    // and Matroska clusters of at most a second, each packet flushed to the
+    // file. What a crash loses is the unfinished second. Fragments also keep
+    // memory flat: a plain MP4 holds every sample's entry until its moov.
+    AVDictionary* muxer_options = nullptr;
+    if (muxer == "mp4")
+      av_dict_set(&muxer_options, "movflags", "+frag_keyframe+empty_moov+default_base_moof", 0);
+    if (muxer == "matroska") av_dict_set(&muxer_options, "cluster_time_limit", "1000", 0);
+    if (transport_ == Transport::kFile) output_->flush_packets = 1;
+    rc = avformat_write_header(output_.get(), &muxer_options);
+    av_dict_free(&muxer_options);
     if (rc < 0) return fail("cannot write the " + muxer + " header: " + av_error_string(rc));
     header_written_ = true;
 
@@ -231,8 +242,9 @@ class EncoderSink final : public FrameSink {
     c->time_base = AVRational{1, options_.fps};
     c->framerate = AVRational{options_.fps, 1};
     c->bit_rate = static_cast<std::int64_t>(options_.bitrate_kbps) * 1000;
-    // A late RTP receiver waits at most one GOP for a picture it can decode.
-    c->gop_size = transport_ == Transport::kRtp ? options_.fps : 2 * options_.fps;
+    // A keyframe a second: a late RTP receiver waits at most that for a
+    // picture it can decode, and a file is cut into one-second fragments.
+    c->gop_size = options_.fps;
     c->max_b_frames = 0;
     c->color_range = AVCOL_RANGE_MPEG;
     c->colorspace = AVCOL_SPC_SMPTE170M;  // libswscale's default matrix is BT.601

@@ -1,4 +1,6 @@
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -103,6 +105,48 @@ TEST(FileSink, Mp4PlaysBackWithRightCountRateAndDuration) {
 
 TEST(FileSink, MkvPlaysBackWithRightCountRateAndDuration) {
   check_file_sink(".mkv");
+}
+
+// Killed before close() (no trailer, no destructor: a child that _exit()s,
+// as after a SIGKILL or a crash), a file still plays every whole second
+// written: only the unfinished last one is lost.
+void check_survives_a_kill(const std::string& extension) {
+  testing::TempDir dir;
+  const auto path = dir.path() / ("killed" + extension);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    SinkOptions options;
+    options.width_px = 640;
+    options.height_px = 480;
+    options.fps = kFps;
+    auto sink = open_sink(OutputSpec{SinkKind::kFile, path.string()}, options);
+    if (!sink.ok()) ::_exit(2);
+    testing::SquareFrames card;
+    for (int k = 0; k < kFrames; ++k) {
+      const auto pixels = card.render(k);
+      if (!(*sink)->write(card.view(pixels), pts_us(k)).ok()) ::_exit(3);
+    }
+    ::_exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "writer ended with " << status;
+  const auto probe = testing::ffprobe_video(path);
+  ASSERT_FALSE(probe.empty()) << "ffprobe could not read " << path << " after its writer died";
+  const int frames = std::stoi(probe.at("nb_read_frames"));
+  std::printf("[ figures  ] %s: %d of %d frames playable after the writer died\n",
+              extension.c_str(), frames, kFrames);
+  EXPECT_GE(frames, kFrames - kFps);
+  EXPECT_LE(frames, kFrames);
+}
+
+TEST(FileSink, Mp4SurvivesItsWriterBeingKilled) {
+  check_survives_a_kill(".mp4");
+}
+
+TEST(FileSink, MkvSurvivesItsWriterBeingKilled) {
+  check_survives_a_kill(".mkv");
 }
 
 TEST(FileSink, FrameInSameOutputSlotIsDroppedNotFatal) {

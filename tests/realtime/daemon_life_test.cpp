@@ -168,5 +168,58 @@ TEST(DaemonLife, AMissingCameraIsWaitedForWithTheIdleAvatarOnTheOutputsAndSaidOn
   EXPECT_EQ(st.st_mode & 0777, 0600u);
 }
 
+// An output that cannot open at the start (here a folder not made yet, as a
+// virtual camera whose module is not loaded) no longer stops the daemon: it
+// is said once, the other output runs from the start, and the missing one is
+// tried again until it opens, in a restart that keeps the other one growing
+// (one file, no numbered second). With reopen_interval_ms = 0 it is left out
+// and never tried again. Nothing is left of it meanwhile.
+TEST(DaemonLife, AnOutputThatCannotOpenAtTheStartIsTriedAgainWhileTheOthersRun) {
+  TOONFACE_REQUIRE_DATA(clip, "video/webcam/change_lighting.wmv");
+  for (const int retry_ms : {300, 0}) {
+    SCOPED_TRACE("reopen_interval_ms = " + std::to_string(retry_ms));
+    TempDir dir;
+    const auto config = dir / "toonface.toml";
+    const auto good = dir / "good.mkv";
+    const auto later_dir = dir / "later";
+    const std::string later = (fs::path(later_dir) / "later.mp4").string();
+    std::ofstream(config) << "[input]\nsource = \"" + clip +
+                                 "\"\nrealtime = true\nloop = true\n[output]\ntargets = [\"" +
+                                 good + "\", \"" + later +
+                                 "\"]\nreopen_interval_ms = " + std::to_string(retry_ms) + "\n";
+    Process daemon(toonface_exe() + " run --config " + config, dir.path(), "daemon");
+    ASSERT_TRUE(started(daemon, 1)) << daemon.err_so_far();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    EXPECT_EQ(starts_in(daemon.err_so_far()), 1) << daemon.err_so_far();
+    fs::create_directory(later_dir);
+    if (retry_ms > 0) {
+      EXPECT_TRUE(logged(daemon, "restarting the pipeline with it")) << daemon.err_so_far();
+      EXPECT_TRUE(started(daemon, 2)) << daemon.err_so_far();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+    daemon.signal(SIGTERM);
+    const auto r = daemon.wait(std::chrono::seconds(30));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    const std::string said = retry_ms > 0 ? "running without it, trying again every 300 ms"
+                                          : "running without it until the next reload";
+    EXPECT_EQ(count_of(r.err, said), 1) << r.err;
+    EXPECT_NE(r.err.find("output " + later + ": "), std::string::npos) << r.err;
+    EXPECT_EQ(videos_in(dir.path()), std::vector<std::string>{"good.mkv"}) << r.err;
+    const auto p = probe(good, dir.path());
+    ASSERT_TRUE(p.has_value()) << r.err;
+    EXPECT_GT(p->duration_s, 3.5) << "the good output did not run the whole time\n" << r.err;
+    if (retry_ms > 0) {
+      EXPECT_EQ(videos_in(later_dir), std::vector<std::string>{"later.mp4"}) << r.err;
+      const auto q = probe(later, dir.path());
+      ASSERT_TRUE(q.has_value()) << r.err;
+      EXPECT_GT(q->duration_s, 1.5) << r.err;
+      EXPECT_LT(q->duration_s, p->duration_s) << r.err;
+    } else {
+      EXPECT_TRUE(videos_in(later_dir).empty()) << r.err;
+      EXPECT_EQ(starts_in(r.err), 1) << r.err;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace toonface::testing
