@@ -6,6 +6,7 @@
 #include <libsvm/svm.h>
 #include <sys/stat.h>
 
+#include <cctype>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -56,6 +57,10 @@ struct Damage {
   std::string text;
   std::string problem;  // the message after "m.json: the embedded libsvm model: "
 };
+
+void PrintTo(const Damage& d, std::ostream* os) {
+  *os << d.what;
+}
 
 class DamagedSvmText : public ::testing::TestWithParam<Damage> {};
 
@@ -131,7 +136,14 @@ INSTANTIATE_TEST_SUITE_P(
         Damage{"a coefficient missing", with_line("-0.5", "1:0.3"),
                "line 11: coefficient '1:0.3' is not a number"},
         Damage{"garbage coefficient", with_line("-0.5", "x 1:1"),
-               "line 11: coefficient 'x' is not a number"}));
+               "line 11: coefficient 'x' is not a number"}),
+    // The test's name says the damage: "DamagedSvmText/.../total_sv_1e9".
+    [](const ::testing::TestParamInfo<Damage>& info) {
+      std::string name;
+      for (const char* c = info.param.what; *c != '\0'; ++c)
+        name += std::isalnum(static_cast<unsigned char>(*c)) ? *c : '_';
+      return name + "_" + std::to_string(info.index);
+    });
 
 // Our parser builds the same model libsvm's loader does, for the shipped
 // files (the text is libsvm's own, written by svm_save_model).
