@@ -146,12 +146,17 @@ int yaw_mode(const std::vector<std::string>& ref_args, const std::vector<std::st
     std::ifstream in(path, std::ios::binary);
     cv::Mat frame(height, width, CV_8UC3);
     std::vector<double> estimates;
+    std::string distances;  // the last frame's, to every render: what a failure shows
     while (
         in.read(reinterpret_cast<char*>(frame.data), static_cast<std::streamsize>(frame_bytes))) {
       const cv::Mat small = small_rgb(frame);
       double best = 1e9, best_yaw = 0;
+      distances.clear();
       for (const auto& [ref_yaw, ref] : refs) {
         const double d = mean_abs_diff(small, ref);
+        char entry[32];
+        std::snprintf(entry, sizeof entry, " %+.0f:%.2f", ref_yaw, d);
+        distances += entry;
         if (d < best) {
           best = d;
           best_yaw = ref_yaw;
@@ -167,6 +172,8 @@ int yaw_mode(const std::vector<std::string>& ref_args, const std::vector<std::st
     std::snprintf(text, sizeof text, " face %+.0f -> avatar %+.0f (%zu frames);", yaw,
                   medians.back().second, estimates.size());
     per_segment += text;
+    std::cerr << "frame_check: segment " << segment + 1 << ", its last frame's mean |difference| "
+              << "to the render at each yaw:" << distances << "\n";
   }
   std::sort(medians.begin(), medians.end());
   bool ordered = true;
