@@ -795,9 +795,24 @@ test_face() {
     yaw=${file##*-yaw-}
     yaw_refs+=(--yaw-ref "$pose:${yaw%.png}=$file")
   done
+  # Between poses a grey frame, until the tracker has lost the face: each
+  # pose is then acquired by the detector, as the host's replay that drew
+  # the refs acquired it. Tracked on from the previous pose, frame 47's fit
+  # is bistable (yaw +10 pitch +9, or yaw 0 pitch -2 with the same roll),
+  # and the second matches none of the refs.
+  head -c $((720 * 480 * 2)) /dev/zero | tr '\0' '\200' >/tmp/face-grey.yuyv
   while read -r yaw file; do
     n=$((n + 1))
-    [ $n -gt 1 ] && play "$file"
+    if [ $n -gt 1 ]; then
+      play /tmp/face-grey.yuyv
+      local lost_from lost_deadline=$((SECONDS + $(lim 30)))
+      lost_from=$(wc -l <"$track_log")
+      until tail -n +$((lost_from + 1)) "$track_log" | grep -q '"tracked":false' ||
+        [ $SECONDS -ge $lost_deadline ]; do
+        sleep 0.5
+      done
+      play "$file"
+    fi
     # Held for TF_FACE_SETTLE_S and until the tracker has fitted this face on
     # TF_FACE_SETTLE_FRAMES frames: its smoothing goes by frames, and a guest
     # on a busy host tracks fewer of them a second.
