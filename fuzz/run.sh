@@ -11,8 +11,8 @@
 #   fuzz/run.sh [TARGET...]        all targets when none is named
 #   FUZZ_SECONDS=15 FUZZ_JOBS=2    per target; targets run in parallel
 #
-# CI (scripts/test.sh) runs it as it is: about 3.5 minutes on 2 idle cores
-# (the build about 2 minutes of it, 11 targets x 15 s two at a time 1.5).
+# CI (scripts/test.sh) runs it with FUZZ_SECONDS=6: about 2.5 minutes on 2 idle cores
+# (the build about 2 minutes of it, 11 targets x 6 s two at a time 0.6).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${FUZZ_SECONDS:-15}

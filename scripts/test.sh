@@ -8,7 +8,8 @@
 #      AddressSanitizer + UBSan;
 #   3. the libFuzzer harnesses (fuzz/run.sh: built with clang, the saved
 #      crash inputs and seeds replayed through the parsers under ASan + UBSan
-#      (tests/fuzz/), each parser fuzzed for 15 s; about 3.5 minutes);
+#      (tests/fuzz/), each parser fuzzed for 6 s; about 2.5 minutes: the
+#      whole test run stays within 30 minutes);
 #   4. clang-format on every C++ file.
 # Its builds treat warnings as errors (TOONFACE_WERROR, off for users).
 # Needs ../shared/data beside the checkout (or TOONFACE_DATA).
@@ -59,5 +60,5 @@ build-asan/tests/test_config
 unset ASAN_OPTIONS UBSAN_OPTIONS
 
 echo "== fuzzing: every parser of outside input (fuzz/run.sh)"
-FUZZ_JOBS="$jobs" bash fuzz/run.sh
+FUZZ_JOBS="$jobs" FUZZ_SECONDS=6 bash fuzz/run.sh
 echo "== all tests passed"
