@@ -15,15 +15,6 @@ std::string limit_text(std::uintmax_t bytes) {
   return std::to_string(bytes) + " bytes";
 }
 
-const char* kind_of(mode_t mode) {
-  if (S_ISDIR(mode)) return "a folder";
-  if (S_ISFIFO(mode)) return "a FIFO";
-  if (S_ISCHR(mode)) return "a character device";
-  if (S_ISBLK(mode)) return "a block device";
-  if (S_ISSOCK(mode)) return "a socket";
-  return "a special file";
-}
-
 // An open regular file, or the error naming why not.
 class CheckedFile {
  public:
@@ -39,7 +30,7 @@ class CheckedFile {
     if (::fstat(fd_, &st) != 0) {
       error_ = path + ": cannot read the " + std::string(what) + ": " + std::strerror(errno);
     } else if (!S_ISREG(st.st_mode)) {
-      error_ = path + ": the " + std::string(what) + " is " + kind_of(st.st_mode) +
+      error_ = path + ": the " + std::string(what) + " is " + special_file_kind(st.st_mode) +
                ", not a regular file";
     } else if (static_cast<std::uintmax_t>(st.st_size) > max_bytes) {
       error_ = too_big(path, max_bytes, what);
@@ -94,6 +85,16 @@ Status check_regular_file(const std::string& path, std::uintmax_t max_bytes,
   CheckedFile file(path, max_bytes, what);
   if (!file.error().empty()) return Error{file.error()};
   return Status::success();
+}
+
+const char* special_file_kind(unsigned int st_mode) {
+  const auto mode = static_cast<mode_t>(st_mode);
+  if (S_ISDIR(mode)) return "a folder";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "a special file";
 }
 
 }  // namespace toonface

@@ -39,4 +39,8 @@ Result<std::string> read_regular_file(const std::string& path, std::uintmax_t ma
 // success when `path` is a regular file of at most max_bytes.
 Status check_regular_file(const std::string& path, std::uintmax_t max_bytes, std::string_view what);
 
+// What kind of file a stat() mode that is not a regular file names ("a
+// folder", "a FIFO", ...), for errors such as "X is a FIFO, not a video file".
+const char* special_file_kind(unsigned int st_mode);
+
 }  // namespace toonface

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common/check.hpp"
+#include "common/file_read.hpp"
 #include "daemon/io/av_util.hpp"
 #include "daemon/io/source.hpp"
 
@@ -52,16 +53,6 @@ std::optional<std::string> frame_size_problem(int width, int height) {
       static_cast<long long>(width) * height > kMaxFileFramePixels)
     return "frame size " + size + " is beyond 8192x4320";
   return std::nullopt;
-}
-
-// What kind of file `mode` is, for "is a FIFO, not a video file".
-const char* special_kind(mode_t mode) {
-  if (S_ISDIR(mode)) return "a folder";
-  if (S_ISFIFO(mode)) return "a FIFO";
-  if (S_ISCHR(mode)) return "a character device";
-  if (S_ISBLK(mode)) return "a block device";
-  if (S_ISSOCK(mode)) return "a socket";
-  return "a special file";
 }
 
 class FileSource final : public FrameSource {
@@ -205,7 +196,7 @@ class FileSource final : public FrameSource {
                   ": URL; the input is a video file or a camera (v4l2:/dev/videoN)");
     struct stat st {};
     if (::stat(path_.c_str(), &st) != 0 || S_ISREG(st.st_mode)) return Status::success();
-    std::string problem = std::string("is ") + special_kind(st.st_mode) + ", not a video file";
+    std::string problem = std::string("is ") + special_file_kind(st.st_mode) + ", not a video file";
     if (S_ISCHR(st.st_mode)) problem += " (a camera is v4l2:" + path_ + ")";
     return fail(problem);
   }
