@@ -212,6 +212,8 @@ awk -v warmup="$warmup_s" '
     for (t = tmax - 59; t <= tmax; t++) if (t in last) { l += last[t]; ln++ }
     printf "soak: rss after %d s of warm-up: %.0f kB (first minute) -> %.0f kB (last minute), growth %.1f kB/min (fit over %d s)\n", warmup, f / fn, l / ln, slope * 60, n
   }' "$work/rss"
+# The heap after each restart (the daemon's own account, glibc's mallinfo2).
+grep -o "memory after the restart: .*" "$work/daemon.log" | sed 's/^/soak: /' || true
 # What the daemon warned about, once each (timestamps cut).
 grep -E " (warn|warning|error|critical): " "$work/daemon.log" | cut -d' ' -f3- | sort | uniq -c |
   sort -rn | head -5 | sed 's/^/soak: log: /' || true

@@ -1,5 +1,6 @@
 #include "daemon/commands.hpp"
 
+#include <malloc.h>
 #include <spdlog/spdlog.h>
 #include <systemd/sd-daemon.h>
 
@@ -19,6 +20,7 @@
 #include "avatar/params.hpp"
 #include "avatar/sheet.hpp"
 #include "daemon/assemble.hpp"
+#include "daemon/command_support.hpp"
 #include "daemon/daemon_parts.hpp"
 #include "daemon/face_json.hpp"
 #include "daemon/json_lines_log.hpp"
@@ -52,15 +54,6 @@ void log_report(const PipelineReport& r) {
   if (r.frames_track_failed > 0)
     spdlog::warn("the tracker failed on {} frames; they count as not tracked",
                  r.frames_track_failed);
-}
-
-std::unique_ptr<tracker::FaceTracker> create_tracker_or_report(const Config& config) {
-  auto created = tracker::FaceTracker::create(tracker_settings(config.tracker));
-  if (!created.ok()) {
-    print_error(created.error().message);
-    return nullptr;
-  }
-  return std::move(created.value());
 }
 
 // The --preview window, or none when it cannot open here: the run goes on
@@ -104,9 +97,18 @@ std::optional<std::string> check_output_flags(const std::vector<std::string>& ou
   return std::nullopt;
 }
 
-// An image for the tracker, or why not, in one line naming the file (OpenCV
-// itself would only log a warning and return an empty image).
-Result<cv::Mat> read_gray_image(const std::string& path) {
+}  // namespace
+
+std::unique_ptr<tracker::FaceTracker> create_tracker_or_report(const Config& config) {
+  auto created = tracker::FaceTracker::create(tracker_settings(config.tracker));
+  if (!created.ok()) {
+    print_error(created.error().message);
+    return nullptr;
+  }
+  return std::move(created.value());
+}
+
+Result<cv::Mat> read_image(const std::string& path, int imread_flags) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) return Error{path + ": is a folder, not an image"};
   std::ifstream file(path, std::ios::binary);
@@ -114,17 +116,20 @@ Result<cv::Mat> read_gray_image(const std::string& path) {
   const std::vector<char> bytes{std::istreambuf_iterator<char>(file),
                                 std::istreambuf_iterator<char>()};
   if (file.bad()) return Error{path + ": cannot read the image: " + std::strerror(errno)};
-  cv::Mat gray;
+  cv::Mat image;
   try {
-    gray = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
+    image = cv::imdecode(bytes, imread_flags);
   } catch (const cv::Exception& e) {
     return Error{path + ": cannot decode the image (" + e.msg + ")"};
   }
-  if (gray.empty()) return Error{path + ": not an image (no decoder recognises its contents)"};
-  return gray;
+  if (image.empty()) return Error{path + ": not an image (no decoder recognises its contents)"};
+  return image;
 }
 
-// --config's settings, or the defaults; the log level is applied.
+Result<cv::Mat> read_gray_image(const std::string& path) {
+  return read_image(path, cv::IMREAD_GRAYSCALE);
+}
+
 std::optional<Config> config_or_report(const std::string& path) {
   if (path.empty()) return default_config();
   auto loaded = load_config(path);
@@ -136,8 +141,6 @@ std::optional<Config> config_or_report(const std::string& path) {
   for (const auto& note : loaded.value().adjustments) spdlog::warn("adjusted {}", note);
   return loaded.value().config;
 }
-
-}  // namespace
 
 std::optional<SizePx> parse_size(const std::string& text) {
   const auto x = text.find('x');
@@ -341,6 +344,15 @@ int run_daemon(const RunArgs& args) {
     if (!committed.ok())
       spdlog::error("reload refused, keeping the current pipeline: {}", committed.error().message);
     reloader.finish(committed.ok() ? &running : nullptr);
+    // What the old run freed (its threads' buffers, the old renderer, the
+    // reload thread's parsed rig) stays in glibc's per-thread arenas, which
+    // do not shrink by themselves: without this the soak's RSS rose in steps
+    // of 10-15 MB over restarts (bench/soak.sh, 14 min, a restart every
+    // 40 s: +2044 kB/min; without restarts it stays flat).
+    malloc_trim(0);
+    const struct mallinfo2 heap = mallinfo2();
+    spdlog::info("memory after the restart: {} kB in use, {} kB free in the heap, {} kB mapped",
+                 heap.uordblks / 1024, heap.fordblks / 1024, heap.hblkhd / 1024);
     // Not plain false: a SIGTERM between the check above and here would be
     // lost. (The handler sets quit first, then stop.)
     control.stop = quit.load();

@@ -77,9 +77,11 @@ TEST(Signals, ReplayStopsOnSigtermWithAVideoThatPlays) {
 }
 
 // Before its config is read: a config that never arrives (a FIFO nobody
-// writes) used to hold the replay with the signals blocked. Either the
-// stop ends it, or the file is refused outright; it never hangs.
-TEST(Signals, ReplayStopsWhileItWaitsForItsConfig) {
+// writes) used to hold the replay with the signals blocked. Configs are
+// regular files now, so the FIFO is refused before it is opened; should a
+// replay ever open it again, it waits there, and then SIGTERM must end it.
+// (The test used to wait 20 s for a writer that can no longer open.)
+TEST(Signals, ReplayNeverWaitsOnItsConfig) {
   TOONFACE_REQUIRE_DATA(clip, "video/webcam/change_lighting.wmv");
   TempDir dir;
   const auto fifo = dir / "config.toml";
@@ -87,18 +89,28 @@ TEST(Signals, ReplayStopsWhileItWaitsForItsConfig) {
   Process p(toonface_exe() + " replay " + shell_quote(clip) + " -o " + (dir / "o.mkv") +
                 " --config " + fifo,
             dir.path(), "replay");
-  // Once the replay has the FIFO open for reading (it is past its start,
-  // its signal thread running), a writer that never writes holds it there.
+  // A reader on the FIFO lets a writer open it: the replay is waiting there.
   int writer = -1;
-  eventually([&] { return (writer = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK)) >= 0; },
-             std::chrono::seconds(20));
+  const bool waiting = eventually(
+      [&] {
+        writer = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+        return writer >= 0 || p.err_so_far().find("error") != std::string::npos ||
+               p.err_so_far().find("FIFO") != std::string::npos;
+      },
+      std::chrono::seconds(20));
+  EXPECT_TRUE(waiting) << "neither refused nor reading its config after 20 s";
   const auto signalled = Clock::now();
-  p.signal(SIGTERM);
+  if (writer >= 0) p.signal(SIGTERM);
   const auto r = p.wait(std::chrono::seconds(15));
   if (writer >= 0) ::close(writer);
   EXPECT_EQ(r.term_signal, 0) << "still waiting after 15 s";
   EXPECT_LT(seconds_since(signalled), 5.0);
-  EXPECT_TRUE(r.exit_code == 143 || r.exit_code == 2) << r.exit_code << ": " << r.err;
+  if (writer >= 0) {
+    EXPECT_EQ(r.exit_code, 143) << r.err;
+  } else {
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(fifo + ": the config file is a FIFO"), std::string::npos) << r.err;
+  }
   EXPECT_EQ(error_lines(r.err).size(), 1u) << r.err;
   EXPECT_FALSE(fs::exists(dir / "o.mkv"));
 }

@@ -368,11 +368,15 @@ vcam_case() { # FORMAT SIZE
       continue
     }
     rm -f /tmp/ff.rgb /tmp/ctl.raw /tmp/ctl.rgb
-    if timeout "$limit" ffmpeg -nostdin -loglevel error -y -f v4l2 -i "$dev" -frames:v 60 \
-      -f rawvideo -pix_fmt rgb24 /tmp/ff.rgb 2>/tmp/ff.err; then
-      report_check "$name.$label.ffmpeg" /tmp/ff.rgb "$size"
-    else
-      fail "$name.$label.ffmpeg" "ffmpeg failed: $(tail -n 2 /tmp/ff.err | tr '\n' ' ')"
+    # CI reads the shared node with v4l2-ctl only (TF_VCAM_SHARED_READERS):
+    # ffmpeg's read there costs 25-30 s under TCG and is the same read path.
+    if [ "$label" = exclusive ] || [[ " ${TF_VCAM_SHARED_READERS:-ffmpeg v4l2-ctl} " == *" ffmpeg "* ]]; then
+      if timeout "$limit" ffmpeg -nostdin -loglevel error -y -f v4l2 -i "$dev" -frames:v 60 \
+        -f rawvideo -pix_fmt rgb24 /tmp/ff.rgb 2>/tmp/ff.err; then
+        report_check "$name.$label.ffmpeg" /tmp/ff.rgb "$size"
+      else
+        fail "$name.$label.ffmpeg" "ffmpeg failed: $(tail -n 2 /tmp/ff.err | tr '\n' ' ')"
+      fi
     fi
     # v4l2-ctl's raw frames are checked as they are (frame_check converts
     # them): an ffmpeg to convert them would cost seconds to start under TCG.

@@ -7,7 +7,8 @@
 #   tests/v4l2/run-qemu.sh BUILD_DIR [TEST...]
 #
 # TEST: the guest's test groups to run (default: all, see guest.sh).
-# Env: TF_VCAM_FORMATS / TF_VCAM_SIZES / TF_VCAM_DEVICES (=exclusive) narrow
+# Env: TF_VCAM_FORMATS / TF_VCAM_SIZES / TF_VCAM_DEVICES (=exclusive) /
+#      TF_VCAM_SHARED_READERS (default "ffmpeg v4l2-ctl") narrow
 #      the virtual-camera matrix; TF_CAPTURE_FILTER (a --gtest_filter) the
 #      capture tests; TF_COMPLIANCE_FORMATS (default "yuyv i420") the
 #      compliance group; TF_FACE_SETTLE_S (default 8) how long the face
