@@ -269,7 +269,15 @@ Outline make_outline(const Json& shape, const std::string& where) {
          ": a shape is one of {\"ellipse\"|\"polygon\"|\"path\"|\"band\"|\"eyelid\"|"
          "\"mouth\": ...}");
   const std::string kind = shape.begin().key();
-  const Json& spec = shape.begin().value();
+  // Any generated shape may be tilted: turned counter-clockwise about the
+  // part's origin (tilted eyes). Its key and view shapes inherit the tilt.
+  Json spec = shape.begin().value();
+  double tilt_deg = 0;
+  if (spec.is_object() && spec.contains("tilt_deg")) {
+    tilt_deg = number_or(spec, "tilt_deg", 0, where + " " + kind);
+    if (std::abs(tilt_deg) > 90) fail(where + " " + kind + ": tilt_deg must be within -90..90");
+    spec.erase("tilt_deg");
+  }
   const std::string w = where + " " + kind;
   Outline o;
   if (kind == "ellipse") {
@@ -289,6 +297,10 @@ Outline make_outline(const Json& shape, const std::string& where) {
   }
   if (o.points.size() < 3) fail(w + ": bad mesh: fewer than 3 points");
   if (o.stroke_to < 0) o.stroke_to = static_cast<int>(o.points.size());
+  if (tilt_deg != 0) {
+    const double a = tilt_deg * std::numbers::pi / 180, c = std::cos(a), sn = std::sin(a);
+    for (Vec2& p : o.points) p = {c * p.x - sn * p.y, sn * p.x + c * p.y};
+  }
   return o;
 }
 

@@ -5,6 +5,7 @@
 #include "daemon/eval_command.hpp"
 #include "daemon/expression_commands.hpp"
 #include "daemon/logging.hpp"
+#include "daemon/portrait_command.hpp"
 #include "daemon/signals.hpp"
 #include "daemon/version.hpp"
 
@@ -178,6 +179,33 @@ int main(int argc, char** argv) {
   train_face3d_cmd->add_option("--data", train_face3d.data_dir, "GENKI-4K folder")->required();
   train_face3d_cmd->add_option("--out", train_face3d.out_path, "Model file to write")->required();
 
+  td::PortraitArgs portrait;
+  auto* portrait_cmd = app.add_subcommand(
+      "portrait", "Make a personalized cartoon portrait (a rig file) from a photo or a clip");
+  portrait_cmd->add_option("input", portrait.input, "A photo, or a clip (its best frontal frames)");
+  portrait_cmd->add_option("--out", portrait.out_path, "The rig file to write (.json)");
+  portrait_cmd->add_option("--sheet", portrait.sheet_path,
+                           "Also a PNG: the photo beside the portrait's poses");
+  portrait_cmd->add_option("--report", portrait.report_path,
+                           "Also a JSON report: descriptors, distances, colours");
+  portrait_cmd->add_option("--set", portrait.sets,
+                           "CLASS=VARIANT or KEY_colour=#rrggbb (repeatable)");
+  portrait_cmd->add_flag("--list", portrait.list,
+                         "List the organ library's classes, variants and colours");
+  portrait_cmd->add_option("--config", portrait.config_path,
+                           "Config file (its [tracker] settings)");
+
+  td::TrainPortraitStatsArgs train_portrait_stats;
+  auto* train_portrait_stats_cmd = train_cmd->add_subcommand(
+      "portrait-stats",
+      "Measure how real faces' organ descriptors spread (the portrait's match model)");
+  train_portrait_stats_cmd
+      ->add_option("--data", train_portrait_stats.data_dirs, "Folders of .pts files")
+      ->required();
+  train_portrait_stats_cmd
+      ->add_option("--out", train_portrait_stats.out_path, "Model file to write")
+      ->required();
+
   // An installed binary has no checkout to default to (daemon/config.hpp).
   const char* const kEvalDataHelp =
       "The shared data folder (default: $TOONFACE_DATA, else ../shared/data beside the "
@@ -246,6 +274,7 @@ int main(int argc, char** argv) {
       return td::run_render(render);
     }
     if (*bench_cmd) return td::run_bench(bench);
+    if (*portrait_cmd) return td::run_portrait(portrait);
     if (*train_pose_cmd) return td::run_train_pose(train_pose);
     if (*train_smile_cmd) return td::run_train_smile(train_smile);
     if (*train_emotions_cmd) return td::run_train_emotions(train_emotions);
@@ -253,6 +282,7 @@ int main(int argc, char** argv) {
     if (*train_pdm_cmd) return td::run_train_pdm(train_pdm);
     if (*train_boxes_cmd) return td::run_train_boxes(train_boxes);
     if (*train_face3d_cmd) return td::run_train_face3d(train_face3d);
+    if (*train_portrait_stats_cmd) return td::run_train_portrait_stats(train_portrait_stats);
     if (*eval_cmd) return td::run_eval(eval);
     return td::kExitUsage;
   }();

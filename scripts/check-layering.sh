@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# One library per folder: tracker/ and avatar/ know nothing of each other or
-# of daemon/; daemon/io/ knows nothing of the stages. Prints each offending
+# One library per folder: tracker/, avatar/ and portrait/ know nothing of each
+# other or of daemon/; daemon/io/ knows nothing of the stages. Prints each offending
 # include and fails when there is one.
 set -u
 cd "$(dirname "$0")/.."
@@ -16,9 +16,10 @@ check() {  # folder, forbidden include prefixes...
     fi
   done
 }
-check tracker avatar daemon
-check avatar tracker daemon
-check common tracker avatar daemon
+check tracker avatar portrait daemon
+check avatar tracker portrait daemon
+check portrait tracker avatar daemon
+check common tracker avatar portrait daemon
 check daemon/io tracker avatar
 [ $status -eq 0 ] && echo "layering: ok"
 exit $status

@@ -33,6 +33,7 @@ toonface_test_folder(common toonface_common)
 toonface_test_folder(io toonface_io)
 toonface_test_folder(tracker toonface_tracker opencv_imgcodecs opencv_videoio dlib::dlib)
 toonface_test_folder(avatar toonface_avatar opencv_imgcodecs)
+toonface_test_folder(portrait toonface_portrait toonface_avatar toonface_tracker)
 toonface_test_folder(daemon toonface_daemon)
 # The fuzz targets' saved crash inputs and seeds (fuzz/), replayed.
 toonface_test_folder(fuzz toonface_fuzz_targets)

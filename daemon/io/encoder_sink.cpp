@@ -13,6 +13,7 @@
 #include <optional>
 
 #include "common/check.hpp"
+#include "common/file_write.hpp"
 #include "daemon/io/av_util.hpp"
 #include "daemon/io/sink_factories.hpp"
 
@@ -39,34 +40,13 @@ using OutputContextPtr = std::unique_ptr<AVFormatContext, OutputContextDeleter>;
 
 enum class Transport { kFile, kRtp };
 
-// Writes through a temporary file beside it, renamed into place, so a
-// receiver polling for the SDP never reads half a file. The temporary name
-// is mkstemp's (O_CREAT | O_EXCL: a symlink planted under it is never
-// followed), and rename() replaces a symlink at sdp_path itself rather than
-// writing through it. 0644: receivers may run as another user, and the SDP
-// holds nothing secret.
+// Through a temporary file renamed into place (write_file_replacing), so a
+// receiver polling for the SDP never reads half a file. 0644: receivers may
+// run as another user, and the SDP holds nothing secret.
 Status write_sdp(const std::string& sdp_path, const std::string& sdp, const std::string& url) {
-  auto failed = [&](const std::string& why) {
-    return Error{sdp_path + ": cannot write the SDP for " + url + ": " + why};
-  };
-  std::string temporary = sdp_path + ".XXXXXX";
-  const int fd = ::mkstemp(temporary.data());
-  if (fd < 0) return failed(std::strerror(errno));
   std::string text = sdp;
   if (text.empty() || text.back() != '\n') text += '\n';
-  bool ok = ::fchmod(fd, 0644) == 0;
-  for (std::size_t done = 0; ok && done < text.size();) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    ok = n > 0;
-    if (ok) done += static_cast<std::size_t>(n);
-  }
-  const int write_errno = errno;
-  if (::close(fd) != 0) ok = false;
-  if (ok && ::rename(temporary.c_str(), sdp_path.c_str()) == 0) return Status::success();
-  const int error = ok ? errno : write_errno;
-  ::unlink(temporary.c_str());
-  return failed(std::strerror(error));
+  return write_file_replacing(sdp_path, text, "the SDP for " + url, 0644);
 }
 
 class EncoderSink final : public FrameSink {

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -212,6 +214,43 @@ TEST(RigLoader, MirrorSwapsSidesAndFlipsGeometry) {
   EXPECT_EQ(right.blendshapes[0].offsets[0][0].x, -0.1);  // the key at eye_open 0
   EXPECT_EQ(right.yaw_keys.front().angle_deg, -30);
   EXPECT_EQ(right.yaw_keys.front().offset.x, -0.05);
+}
+
+// tilt_deg turns a generated shape about the part's origin, and its key
+// shapes with it (a tilted eye still blinks into its own outline).
+TEST(RigLoader, ATiltedShapeIsTurnedAndItsKeysWithIt) {
+  auto rig = parse_rig(rig_with(R"({"name": "eye", "shape": {"ellipse": {"radii": [0.2, 0.1],
+        "samples": 16, "tilt_deg": 90}}, "fill": "#ffffff"},
+        {"name": "lid", "shape": {"eyelid": {"eye_radii": [0.2, 0.1], "tilt_deg": 30}}, "fill": "#ffffff",
+         "blendshapes": [{"param": "eye_open_l", "keys": [{"at": 0, "shape": {"open": 0}}]}]})"),
+                       "t.json");
+  ASSERT_TRUE(rig.ok()) << rig.error().message;
+  double max_x = 0, max_y = 0;
+  for (const Vec2& p : rig->parts[0].base)
+    max_x = std::max(max_x, std::abs(p.x)), max_y = std::max(max_y, std::abs(p.y));
+  EXPECT_NEAR(max_x, 0.1, 1e-9);  // the long axis is now vertical
+  EXPECT_NEAR(max_y, 0.2, 1e-9);
+  // The closed lid's key offsets, turned back by 30 degrees, have no
+  // sideways part beyond the untilted lid's own.
+  auto flat = parse_rig(rig_with(R"({"name": "lid", "shape": {"eyelid": {"eye_radii": [0.2, 0.1]}},
+        "fill": "#ffffff", "blendshapes": [{"param": "eye_open_l", "keys": [{"at": 0, "shape": {"open": 0}}]}]})"),
+                        "t.json");
+  ASSERT_TRUE(flat.ok()) << flat.error().message;
+  const auto& tilted = rig->parts[1].blendshapes[0].offsets[0];
+  const auto& untilted = flat->parts[0].blendshapes[0].offsets[0];
+  ASSERT_EQ(tilted.size(), untilted.size());
+  const double a = -30 * 3.14159265358979 / 180;
+  for (std::size_t i = 0; i < tilted.size(); ++i) {
+    EXPECT_NEAR(std::cos(a) * tilted[i].x - std::sin(a) * tilted[i].y, untilted[i].x, 1e-9);
+    EXPECT_NEAR(std::sin(a) * tilted[i].x + std::cos(a) * tilted[i].y, untilted[i].y, 1e-9);
+  }
+  auto bad = parse_rig(
+      rig_with(R"({"name": "e", "shape": {"ellipse": {"radii": [0.2, 0.1], "tilt_deg": 120}},
+        "fill": "#ffffff"})"),
+      "t.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("tilt_deg must be within -90..90"), std::string::npos)
+      << bad.error().message;
 }
 
 }  // namespace

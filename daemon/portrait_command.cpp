@@ -1,0 +1,331 @@
+#include "daemon/portrait_command.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "avatar/rig.hpp"
+#include "avatar/sheet.hpp"
+#include "common/file_write.hpp"
+#include "daemon/command_support.hpp"
+#include "daemon/commands.hpp"
+#include "daemon/config.hpp"
+#include "daemon/io/source.hpp"
+#include "daemon/logging.hpp"
+#include "daemon/signals.hpp"
+#include "portrait/face_stats.hpp"
+#include "portrait/portrait.hpp"
+#include "portrait/train/measure_stats.hpp"
+#include "tracker/shape_model.hpp"
+
+namespace toonface::daemon {
+namespace {
+
+namespace fs = std::filesystem;
+
+portrait::FacePoints face_points(const tracker::Landmarks& landmarks) {
+  portrait::FacePoints points;
+  for (int i = 0; i < portrait::kFacePointCount; ++i)
+    points[i] = {landmarks.points_px[i].x, landmarks.points_px[i].y};
+  return points;
+}
+
+// What --set says: organ classes' variants and palette colours.
+struct HandChoices {
+  portrait::OrganOverrides organs;
+  portrait::Colours colours;
+};
+
+Result<HandChoices> parse_sets(const std::vector<std::string>& sets,
+                               const portrait::OrganLibrary& library) {
+  HandChoices hand;
+  for (const std::string& set : sets) {
+    const auto eq = set.find('=');
+    if (eq == std::string::npos || eq == 0)
+      return Error{"--set " + set + ": expected CLASS=VARIANT or KEY_colour=#rrggbb"};
+    const std::string key = set.substr(0, eq), value = set.substr(eq + 1);
+    constexpr std::string_view kColour = "_colour";
+    if (key.size() > kColour.size() && key.ends_with(kColour))
+      hand.colours[key.substr(0, key.size() - kColour.size())] = value;
+    else
+      hand.organs[key] = value;
+  }
+  if (auto s = portrait::check_overrides(library, hand.organs); !s.ok())
+    return Error{"--set " + s.error().message};
+  if (auto s = portrait::check_colours(library, hand.colours); !s.ok())
+    return Error{"--set " + s.error().message};
+  return hand;
+}
+
+// The face a portrait is made of: its shape (one photo's landmarks, or a
+// clip's best frames averaged) and where its colours are sampled.
+struct PortraitFace {
+  portrait::FacePoints shape;
+  cv::Mat bgr;
+  portrait::FacePoints colour_face;
+  std::string note;  // said once: "3 faces; the largest is used", "10 frames averaged"
+};
+
+bool is_image(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  for (const char* e : {".jpg", ".jpeg", ".png", ".bmp", ".webp", ".tif", ".tiff", ".ppm", ".pgm"})
+    if (ext == e) return true;
+  return false;
+}
+
+Result<PortraitFace> face_from_photo(const std::string& path, tracker::FaceTracker& tracker) {
+  auto bgr = read_image(path, cv::IMREAD_COLOR);
+  if (!bgr.ok()) return bgr.error();
+  cv::Mat gray;
+  cv::cvtColor(bgr.value(), gray, cv::COLOR_BGR2GRAY);
+  const auto faces = tracker.find_faces(gray, tracker::StillFraming::kFindFaces);
+  if (faces.empty()) return Error{path + ": no face found"};
+  PortraitFace face;
+  face.bgr = bgr.value();
+  face.shape = face_points(faces.front().landmarks);  // largest first
+  face.colour_face = face.shape;
+  if (faces.size() > 1) face.note = std::to_string(faces.size()) + " faces; the largest is used";
+  if (auto why = portrait::why_not_portrait(face.shape)) return Error{path + ": " + *why};
+  return face;
+}
+
+// The clip's frames tracked; the best ten (frontal, eyes open, mouth shut)
+// averaged, the colours from the best one.
+Result<PortraitFace> face_from_clip(const std::string& path, tracker::FaceTracker& tracker) {
+  auto source = io::open_file_source(path, io::FileSourceOptions{.require_complete = false});
+  if (!source.ok()) return source.error();
+  const io::SourceInfo& info = source.value()->info();
+  io::FramePool pool(2, io::bgr24_frame_bytes(info.width_px, info.height_px));
+  struct Candidate {
+    double score;
+    std::uint64_t frame;
+    portrait::FacePoints points;
+  };
+  std::vector<Candidate> usable;
+  std::optional<Candidate> best;
+  cv::Mat best_bgr, gray;
+  std::uint64_t frames = 0;
+  std::string why_last;
+  for (;;) {
+    if (stop_requested()) return Error{path + ": stopped"};
+    auto read = source.value()->read(pool);
+    if (!read.ok()) return read.error();
+    if (!read.value()) break;
+    const io::Frame& frame = *read.value();
+    const cv::Mat bgr(frame.height_px, frame.width_px, CV_8UC3, frame.pixels.data(),
+                      static_cast<std::size_t>(frame.stride_bytes));
+    cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+    const auto state = tracker.track(gray, frame.capture_time_us, frame.sequence);
+    ++frames;
+    if (!state.tracked || state.confidence < 0.5) continue;
+    const portrait::FacePoints points = face_points(state.face.landmarks);
+    if (auto why = portrait::why_not_portrait(points)) {
+      why_last = *why;
+      continue;
+    }
+    Candidate c{portrait::portrait_frame_score(points), frame.sequence, points};
+    if (!best || c.score > best->score) {
+      best = c;
+      bgr.copyTo(best_bgr);
+    }
+    usable.push_back(std::move(c));
+  }
+  if (usable.empty())
+    return Error{path + ": no frame of " + std::to_string(frames) + " shows a usable face" +
+                 (why_last.empty() ? "" : " (" + why_last + ")")};
+  std::sort(usable.begin(), usable.end(),
+            [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
+  usable.resize(std::min<std::size_t>(usable.size(), 10));
+  std::vector<portrait::FacePoints> shapes;
+  for (const Candidate& c : usable) shapes.push_back(c.points);
+  PortraitFace face;
+  face.shape = portrait::mean_face(shapes);
+  face.bgr = best_bgr;
+  face.colour_face = best->points;
+  face.note =
+      std::to_string(usable.size()) + " frontal frames of " + std::to_string(frames) + " averaged";
+  return face;
+}
+
+int list_library(const portrait::OrganLibrary& library) {
+  for (const portrait::OrganClass& oc : library.classes) {
+    std::cout << oc.name << " (" << oc.variants.size() << "; "
+              << (oc.organ ? "matched on the landmarks"
+                           : "by hand; default " + oc.variants.front().name)
+              << ")\n";
+    for (const portrait::Variant& v : oc.variants) {
+      std::cout << "  " << v.name;
+      if (v.label != v.name) std::cout << ": " << v.label;
+      if (oc.organ) {
+        std::cout << " [";
+        const auto names = portrait::descriptor_names(*oc.organ);
+        for (std::size_t i = 0; i < v.descriptor.size(); ++i) {
+          char text[64];
+          std::snprintf(text, sizeof text, "%s%s %.3f", i ? ", " : "",
+                        std::string(names[i]).c_str(), v.descriptor[i]);
+          std::cout << text;
+        }
+        std::cout << "]";
+      }
+      std::cout << "\n";
+    }
+  }
+  std::cout << "colours (--set KEY_colour=#rrggbb):";
+  for (const auto& [key, value] : library.palette) std::cout << " " << key << "=" << value;
+  std::cout << "\n";
+  return kExitOk;
+}
+
+// The photo (or the clip's best frame) beside the portrait's contact sheet.
+Status write_sheet(const std::string& path, const std::string& rig_path, const cv::Mat& photo) {
+  avatar::RenderSettings cell;
+  cell.width_px = 240;
+  cell.height_px = 180;
+  cell.rig_path = rig_path;
+  auto sheet = avatar::render_sheet(cell);
+  if (!sheet.ok()) return sheet.error();
+  const avatar::SheetImage& s = sheet.value();
+  cv::Mat rgba(s.height_px, s.width_px, CV_8UC4, const_cast<std::uint8_t*>(s.rgba.data()));
+  cv::Mat bgr;
+  cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
+  cv::Mat left;
+  // Three cells high, whatever the photo's size.
+  const double scale =
+      std::min(3.0 * cell.height_px, static_cast<double>(s.height_px)) / photo.rows;
+  cv::resize(photo, left, cv::Size(), scale, scale, scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+  cv::Mat out(s.height_px, left.cols + s.width_px, CV_8UC3, cv::Scalar(255, 255, 255));
+  left.copyTo(out(cv::Rect(0, 0, left.cols, left.rows)));
+  bgr.copyTo(out(cv::Rect(left.cols, 0, s.width_px, s.height_px)));
+  std::vector<std::uint8_t> png;
+  if (!cv::imencode(".png", out, png)) return Error{path + ": cannot encode the sheet as PNG"};
+  return write_file_replacing(
+      path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), "the sheet");
+}
+
+}  // namespace
+
+int run_portrait(const PortraitArgs& args) {
+  const std::string models = default_models_dir();
+  auto library =
+      portrait::load_organ_library((fs::path(models) / "portrait" / "organs.json").string());
+  if (!library.ok()) {
+    print_error(library.error().message);
+    return kExitFailure;
+  }
+  if (args.list) return list_library(*library);
+  if (args.input.empty() || args.out_path.empty()) {
+    print_error("portrait: give a PHOTO_OR_CLIP and --out FILE.json (or --list)");
+    return kExitUsage;
+  }
+  auto hand = parse_sets(args.sets, *library);
+  if (!hand.ok()) {
+    print_error(hand.error().message);
+    return kExitUsage;
+  }
+  auto stats =
+      portrait::load_face_stats((fs::path(models) / "portrait" / "face_stats.json").string());
+  if (!stats.ok()) {
+    print_error(stats.error().message);
+    return kExitFailure;
+  }
+  const std::optional<Config> config = config_or_report(args.config_path);
+  if (!config) return kExitUsage;
+  auto tracker = create_tracker_or_report(*config);
+  if (!tracker) return kExitFailure;
+  auto face = is_image(args.input) ? face_from_photo(args.input, *tracker)
+                                   : face_from_clip(args.input, *tracker);
+  if (!face.ok()) {
+    print_error(face.error().message);
+    return kExitFailure;
+  }
+  if (!face->note.empty()) print_warning(args.input + ": " + face->note);
+  const std::string name = fs::path(args.out_path).stem().string();
+  const portrait::Portrait made =
+      portrait::make_portrait(*library, *stats, face->shape, face->bgr, face->colour_face,
+                              hand->organs, hand->colours, name);
+  const std::string rig_text = made.rig.dump(1) + "\n";
+  // Checked as the renderer will load it: a library part that is not a
+  // rig part shows here, before anything is written.
+  if (auto loaded = avatar::parse_rig(rig_text, args.out_path); !loaded.ok()) {
+    print_error("the composed portrait is not a valid rig: " + loaded.error().message);
+    return kExitFailure;
+  }
+  std::vector<std::string> written;
+  auto undo = [&] {
+    std::error_code ec;
+    for (const auto& w : written) fs::remove(w, ec);
+  };
+  if (auto s = write_file_replacing(args.out_path, rig_text, "the portrait"); !s.ok()) {
+    print_error(s.error().message);
+    return kExitFailure;
+  }
+  written.push_back(args.out_path);
+  if (!args.report_path.empty()) {
+    if (auto s = write_file_replacing(args.report_path,
+                                      portrait::portrait_report(*library, made).dump(1) + "\n",
+                                      "the report");
+        !s.ok()) {
+      print_error(s.error().message);
+      undo();
+      return kExitFailure;
+    }
+    written.push_back(args.report_path);
+  }
+  if (!args.sheet_path.empty()) {
+    if (auto s = write_sheet(args.sheet_path, args.out_path, face->bgr); !s.ok()) {
+      print_error(s.error().message);
+      undo();
+      return kExitFailure;
+    }
+  }
+  std::string summary;
+  for (const auto& c : made.choices)
+    summary += (summary.empty() ? "" : ", ") + c.organ_class + "=" + c.variant;
+  std::fprintf(stderr, "portrait: %s -> %s (%s)\n", args.input.c_str(), args.out_path.c_str(),
+               summary.c_str());
+  return kExitOk;
+}
+
+int run_train_portrait_stats(const TrainPortraitStatsArgs& args) {
+  auto shapes = tracker::read_pts_folders(args.data_dirs);
+  if (!shapes.ok()) {
+    print_error(shapes.error().message);
+    return kExitFailure;
+  }
+  std::vector<portrait::FacePoints> faces;
+  for (const tracker::Landmarks& l : *shapes) faces.push_back(face_points(l));
+  std::vector<std::string> sources;
+  for (const auto& d : args.data_dirs)
+    sources.push_back("300-W " + fs::path(d).lexically_normal().filename().string() +
+                      " annotations");
+  auto stats = portrait::measure_face_stats(faces, std::move(sources));
+  if (!stats.ok()) {
+    print_error(stats.error().message);
+    return kExitFailure;
+  }
+  if (auto s =
+          write_file_replacing(args.out_path, portrait::face_stats_json(*stats), "the face stats");
+      !s.ok()) {
+    print_error(s.error().message);
+    return kExitFailure;
+  }
+  std::fprintf(stderr, "train portrait-stats: %d of %zu faces frontal and measured -> %s\n",
+               stats->faces, faces.size(), args.out_path.c_str());
+  for (portrait::Organ organ : portrait::kOrgans) {
+    const auto& s = stats->of(organ);
+    std::fprintf(stderr, "  %-6s", std::string(portrait::organ_name(organ)).c_str());
+    for (std::size_t i = 0; i < s.median.size(); ++i)
+      std::fprintf(stderr, " %s %.3f +- %.3f",
+                   std::string(portrait::descriptor_names(organ)[i]).c_str(), s.median[i],
+                   s.scale[i]);
+    std::fprintf(stderr, "\n");
+  }
+  return kExitOk;
+}
+
+}  // namespace toonface::daemon

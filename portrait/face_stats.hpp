@@ -1,0 +1,50 @@
+// How real faces' organ descriptors are spread: the normalisation of the
+// organ-match model (models/portrait/face_stats.json, made by `toonface
+// portrait-stats`, see models/README.md).
+//
+// A face's descriptor d becomes z = (d - median) / scale, scale being the
+// spread of real faces (1.4826 x the median absolute deviation: the standard
+// deviation for a normal spread, not thrown by a few badly fitted faces). A
+// z of 1 is then equally unusual for every descriptor, so no one descriptor
+// decides the match by its unit alone.
+#pragma once
+
+#include <array>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/result.hpp"
+#include "portrait/descriptors.hpp"
+
+namespace toonface::portrait {
+
+inline constexpr std::string_view kFaceStatsFormat = "toonface-portrait-stats";
+inline constexpr int kFaceStatsVersion = 1;
+
+struct DescriptorSpread {
+  std::vector<double> median;  // per descriptor_names(organ)
+  std::vector<double> scale;   // > 0
+};
+
+struct FaceStats {
+  std::array<DescriptorSpread, kOrganCount> organs;
+  int faces = 0;                     // how many faces it was measured on
+  std::vector<std::string> sources;  // where they came from (free text)
+
+  const DescriptorSpread& of(Organ organ) const { return organs[static_cast<int>(organ)]; }
+};
+
+// Loads and checks the file: its format and version, every organ with the
+// right number of finite values, scales > 0. Errors are one line naming the
+// file. Any thread.
+Result<FaceStats> load_face_stats(const std::string& path);
+Result<FaceStats> parse_face_stats(std::string_view json_text, const std::string& origin);
+
+// The file's text (what load_face_stats reads back), deterministic.
+std::string face_stats_json(const FaceStats& stats);
+
+// z-scores of one organ's descriptors. Requires values.size() to match.
+std::vector<double> normalised(const DescriptorSpread& spread, const std::vector<double>& values);
+
+}  // namespace toonface::portrait
