@@ -257,6 +257,12 @@ int run_replay(const ReplayArgs& args) {
 }
 
 int run_daemon(const RunArgs& args) {
+  // Large buffers (frames, the renderer's, the encoders') come and go with
+  // each pipeline run. glibc raises its mmap threshold to the size of the
+  // first mapped block freed, after which such buffers come from the heap
+  // and fragment it; a fixed threshold keeps them mapped, so a restart
+  // gives them back whole.
+  mallopt(M_MMAP_THRESHOLD, 256 * 1024);
   // First, so that a stop while the config is read or the models load ends
   // the daemon too: the pipeline checks control.stop before its first tick.
   PipelineControl control;

@@ -195,6 +195,15 @@ int main(int argc, char** argv) {
   portrait_cmd->add_option("--config", portrait.config_path,
                            "Config file (its [tracker] settings)");
 
+  td::EvalPortraitArgs eval_portrait;
+  auto* eval_portrait_cmd = app.add_subcommand(
+      "eval-portrait", "Print the portrait's measures: same person, same portrait; cost");
+  eval_portrait_cmd->add_option(
+      "--data", eval_portrait.data_dir,
+      "The shared data folder (default: $TOONFACE_DATA, else ../shared/data beside the checkout)");
+  eval_portrait_cmd->add_option("--config", eval_portrait.config_path,
+                                "Config file (its [tracker] settings)");
+
   td::TrainPortraitStatsArgs train_portrait_stats;
   auto* train_portrait_stats_cmd = train_cmd->add_subcommand(
       "portrait-stats",
@@ -275,6 +284,7 @@ int main(int argc, char** argv) {
     }
     if (*bench_cmd) return td::run_bench(bench);
     if (*portrait_cmd) return td::run_portrait(portrait);
+    if (*eval_portrait_cmd) return td::run_eval_portrait(eval_portrait);
     if (*train_pose_cmd) return td::run_train_pose(train_pose);
     if (*train_smile_cmd) return td::run_train_smile(train_smile);
     if (*train_emotions_cmd) return td::run_train_emotions(train_emotions);

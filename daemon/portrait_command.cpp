@@ -1,9 +1,12 @@
 #include "daemon/portrait_command.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -94,23 +97,35 @@ Result<PortraitFace> face_from_photo(const std::string& path, tracker::FaceTrack
   return face;
 }
 
-// The clip's frames tracked; the best ten (frontal, eyes open, mouth shut)
-// averaged, the colours from the best one.
-Result<PortraitFace> face_from_clip(const std::string& path, tracker::FaceTracker& tracker) {
+// A clip's usable frames (tracked with confidence, frontal, eyes open), in
+// `segments` equal spans of its duration: each span's best frames and a
+// copy of its very best one (where colours are sampled).
+struct ClipMoments {
+  struct Candidate {
+    double score = 0;
+    portrait::FacePoints points;
+  };
+  struct Span {
+    std::vector<Candidate> usable;  // best first (sorted at the end)
+    double best_score = 0;
+    cv::Mat best_bgr;
+    portrait::FacePoints best_points;
+  };
+  std::vector<Span> spans;
+  std::uint64_t frames = 0;
+  std::string why_last;  // why the last unusable frame was not used
+};
+
+Result<ClipMoments> scan_clip(const std::string& path, tracker::FaceTracker& tracker,
+                              int segments) {
   auto source = io::open_file_source(path, io::FileSourceOptions{.require_complete = false});
   if (!source.ok()) return source.error();
   const io::SourceInfo& info = source.value()->info();
   io::FramePool pool(2, io::bgr24_frame_bytes(info.width_px, info.height_px));
-  struct Candidate {
-    double score;
-    std::uint64_t frame;
-    portrait::FacePoints points;
-  };
-  std::vector<Candidate> usable;
-  std::optional<Candidate> best;
-  cv::Mat best_bgr, gray;
-  std::uint64_t frames = 0;
-  std::string why_last;
+  ClipMoments m;
+  m.spans.resize(static_cast<std::size_t>(segments));
+  cv::Mat gray;
+  std::optional<std::int64_t> first_us;
   for (;;) {
     if (stop_requested()) return Error{path + ": stopped"};
     auto read = source.value()->read(pool);
@@ -121,34 +136,57 @@ Result<PortraitFace> face_from_clip(const std::string& path, tracker::FaceTracke
                       static_cast<std::size_t>(frame.stride_bytes));
     cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
     const auto state = tracker.track(gray, frame.capture_time_us, frame.sequence);
-    ++frames;
+    ++m.frames;
+    if (!first_us) first_us = frame.capture_time_us;
     if (!state.tracked || state.confidence < 0.5) continue;
     const portrait::FacePoints points = face_points(state.face.landmarks);
     if (auto why = portrait::why_not_portrait(points)) {
-      why_last = *why;
+      m.why_last = *why;
       continue;
     }
-    Candidate c{portrait::portrait_frame_score(points), frame.sequence, points};
-    if (!best || c.score > best->score) {
-      best = c;
-      bgr.copyTo(best_bgr);
+    const double t_s = static_cast<double>(frame.capture_time_us - *first_us) * 1e-6;
+    const double duration = info.duration_s > 0 ? info.duration_s : 1.0;
+    const int span = std::clamp(static_cast<int>(t_s / duration * segments), 0, segments - 1);
+    ClipMoments::Span& sp = m.spans[static_cast<std::size_t>(span)];
+    const ClipMoments::Candidate c{portrait::portrait_frame_score(points), points};
+    if (sp.usable.empty() || c.score > sp.best_score) {
+      sp.best_score = c.score;
+      bgr.copyTo(sp.best_bgr);
+      sp.best_points = points;
     }
-    usable.push_back(std::move(c));
+    sp.usable.push_back(c);
   }
-  if (usable.empty())
-    return Error{path + ": no frame of " + std::to_string(frames) + " shows a usable face" +
-                 (why_last.empty() ? "" : " (" + why_last + ")")};
-  std::sort(usable.begin(), usable.end(),
-            [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
-  usable.resize(std::min<std::size_t>(usable.size(), 10));
+  for (auto& sp : m.spans)
+    std::sort(sp.usable.begin(), sp.usable.end(),
+              [](const auto& a, const auto& b) { return a.score > b.score; });
+  return m;
+}
+
+// The mean of the best `count` candidates of the spans.
+portrait::FacePoints mean_of_best(const std::vector<ClipMoments::Candidate>& best_first,
+                                  std::size_t count) {
   std::vector<portrait::FacePoints> shapes;
-  for (const Candidate& c : usable) shapes.push_back(c.points);
+  for (std::size_t i = 0; i < std::min(count, best_first.size()); ++i)
+    shapes.push_back(best_first[i].points);
+  return portrait::mean_face(shapes);
+}
+
+// The clip's best ten frames (frontal, eyes open, mouth shut) averaged, the
+// colours from the best one.
+Result<PortraitFace> face_from_clip(const std::string& path, tracker::FaceTracker& tracker) {
+  auto scanned = scan_clip(path, tracker, 1);
+  if (!scanned.ok()) return scanned.error();
+  const ClipMoments::Span& all = scanned->spans.front();
+  if (all.usable.empty())
+    return Error{path + ": no frame of " + std::to_string(scanned->frames) +
+                 " shows a usable face" +
+                 (scanned->why_last.empty() ? "" : " (" + scanned->why_last + ")")};
   PortraitFace face;
-  face.shape = portrait::mean_face(shapes);
-  face.bgr = best_bgr;
-  face.colour_face = best->points;
-  face.note =
-      std::to_string(usable.size()) + " frontal frames of " + std::to_string(frames) + " averaged";
+  face.shape = mean_of_best(all.usable, 10);
+  face.bgr = all.best_bgr;
+  face.colour_face = all.best_points;
+  face.note = std::to_string(std::min<std::size_t>(all.usable.size(), 10)) + " frontal frames of " +
+              std::to_string(scanned->frames) + " averaged";
   return face;
 }
 
@@ -266,9 +304,15 @@ int run_portrait(const PortraitArgs& args) {
   }
   written.push_back(args.out_path);
   if (!args.report_path.empty()) {
-    if (auto s = write_file_replacing(args.report_path,
-                                      portrait::portrait_report(*library, made).dump(1) + "\n",
-                                      "the report");
+    auto report = portrait::portrait_report(*library, made);
+    // Which face it was (the photo's, or the clip's best frame's pixels).
+    double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+    for (const portrait::Point& p : face->colour_face)
+      x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x),
+      y1 = std::max(y1, p.y);
+    report["face_landmarks_box_px"] = {std::lround(x0), std::lround(y0), std::lround(x1 - x0),
+                                       std::lround(y1 - y0)};
+    if (auto s = write_file_replacing(args.report_path, report.dump(1) + "\n", "the report");
         !s.ok()) {
       print_error(s.error().message);
       undo();
@@ -288,6 +332,153 @@ int run_portrait(const PortraitArgs& args) {
     summary += (summary.empty() ? "" : ", ") + c.organ_class + "=" + c.variant;
   std::fprintf(stderr, "portrait: %s -> %s (%s)\n", args.input.c_str(), args.out_path.c_str(),
                summary.c_str());
+  return kExitOk;
+}
+
+int run_eval_portrait(const EvalPortraitArgs& args) {
+  const std::string models = default_models_dir();
+  auto library =
+      portrait::load_organ_library((fs::path(models) / "portrait" / "organs.json").string());
+  auto stats =
+      portrait::load_face_stats((fs::path(models) / "portrait" / "face_stats.json").string());
+  if (!library.ok() || !stats.ok()) {
+    print_error(!library.ok() ? library.error().message : stats.error().message);
+    return kExitFailure;
+  }
+  const std::string data = args.data_dir.empty() ? default_data_dir() : args.data_dir;
+  if (data.empty() || !fs::is_directory(data)) {
+    print_error("eval-portrait: no data folder (give --data DIR or set TOONFACE_DATA)");
+    return kExitFailure;
+  }
+  const std::optional<Config> config = config_or_report(args.config_path);
+  if (!config) return kExitUsage;
+
+  // Measure 1: one person's clip, ten moments (a tenth of the clip each:
+  // its best five frames averaged), ten portraits.
+  std::vector<std::string> clips;
+  for (const char* folder : {"video/webcam", "video/ytf"}) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(fs::path(data) / folder, ec)) {
+      const std::string name = e.path().filename().string();
+      // multi_face has several people in turn: not "one person".
+      if (e.is_regular_file() && name.find("multi_face") == std::string::npos &&
+          (name.ends_with(".wmv") || name.ends_with(".avi")))
+        clips.push_back(e.path().string());
+    }
+  }
+  std::sort(clips.begin(), clips.end());
+  std::printf(
+      "measure 1 (same person, same portrait: per class the same variant in >= 90%% of the "
+      "moments;\n"
+      "           skin and hair within CIEDE2000 5 of their median)\n");
+  double worst_agreement = 1;
+  int clips_measured = 0, colour_total = 0, colour_within = 0;
+  for (const std::string& clip : clips) {
+    auto tracker = create_tracker_or_report(*config);
+    if (!tracker) return kExitFailure;
+    auto scanned = scan_clip(clip, *tracker, 10);
+    if (!scanned.ok()) {
+      print_error(scanned.error().message);
+      return kExitFailure;
+    }
+    std::vector<portrait::Portrait> made;
+    for (const auto& span : scanned->spans) {
+      if (span.usable.empty()) continue;
+      made.push_back(portrait::make_portrait(*library, *stats, mean_of_best(span.usable, 5),
+                                             span.best_bgr, span.best_points, {}, {}, "eval"));
+    }
+    std::printf("  %-40s %2zu moments of 10 with a frontal face",
+                fs::path(clip).filename().string().c_str(), made.size());
+    if (made.size() < 5) {
+      std::printf(" (too few to judge)\n");
+      continue;
+    }
+    ++clips_measured;
+    for (std::size_t k = 0; k < library->classes.size(); ++k) {
+      std::map<std::string, int> votes;
+      for (const auto& p : made) ++votes[p.choices[k].variant];
+      int top = 0;
+      std::string mode;
+      for (const auto& [v, n] : votes)
+        if (n > top) top = n, mode = v;
+      const double agreement = static_cast<double>(top) / static_cast<double>(made.size());
+      if (library->classes[k].organ) worst_agreement = std::min(worst_agreement, agreement);
+      if (library->classes[k].organ)
+        std::printf("; %s %s %.0f%%", library->classes[k].name.c_str(), mode.c_str(),
+                    100 * agreement);
+    }
+    for (const char* key : {"skin", "hair"}) {
+      std::vector<portrait::Lab> labs;
+      for (const auto& p : made)
+        if (const auto it = p.sampled.sampled.find(key); it != p.sampled.sampled.end())
+          labs.push_back(it->second.lab);
+      if (labs.empty()) {
+        std::printf("; %s not sampled", key);
+        continue;
+      }
+      auto median = [](std::vector<double> v) {
+        std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+        return v[v.size() / 2];
+      };
+      std::vector<double> l, a, b;
+      for (const auto& x : labs) l.push_back(x.l), a.push_back(x.a), b.push_back(x.b);
+      const portrait::Lab mid{median(l), median(a), median(b)};
+      double worst = 0;
+      int within = 0;
+      for (const auto& x : labs) {
+        const double d = portrait::ciede2000(x, mid);
+        worst = std::max(worst, d);
+        within += d <= 5;
+      }
+      colour_total += static_cast<int>(labs.size());
+      colour_within += within;
+      std::printf("; %s %s, %d/%zu within 5 (worst %.1f)", key, portrait::hex_from_lab(mid).c_str(),
+                  within, labs.size(), worst);
+    }
+    std::printf("\n");
+  }
+  std::printf(
+      "  worst landmark-class agreement over %d clips: %.0f%% (goal >= 90%%); colours within 5: %d "
+      "of %d\n",
+      clips_measured, 100 * worst_agreement, colour_within, colour_total);
+
+  // Measure 5: the cost of one portrait from a photo once the models are
+  // loaded (finding the face, matching, sampling, composing, checking the
+  // rig), on AFW's photos.
+  auto tracker = create_tracker_or_report(*config);
+  if (!tracker) return kExitFailure;
+  std::vector<double> ms;
+  std::error_code ec;
+  std::vector<std::string> photos;
+  for (const auto& e : fs::directory_iterator(fs::path(data) / "landmarks" / "afw", ec))
+    if (e.path().extension() == ".jpg") photos.push_back(e.path().string());
+  std::sort(photos.begin(), photos.end());
+  for (std::size_t i = 0; i < photos.size() && ms.size() < 30; i += 7) {
+    auto bgr = read_image(photos[i], cv::IMREAD_COLOR);
+    if (!bgr.ok()) continue;
+    const auto t0 = std::chrono::steady_clock::now();
+    cv::Mat gray;
+    cv::cvtColor(bgr.value(), gray, cv::COLOR_BGR2GRAY);
+    const auto faces = tracker->find_faces(gray, tracker::StillFraming::kFindFaces);
+    if (faces.empty()) continue;
+    const auto points = face_points(faces.front().landmarks);
+    const auto made =
+        portrait::make_portrait(*library, *stats, points, bgr.value(), points, {}, {}, "eval");
+    const bool loads = avatar::parse_rig(made.rig.dump(), "eval").ok();
+    ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    if (!loads) {
+      print_error(photos[i] + ": the composed portrait does not load as a rig");
+      return kExitFailure;
+    }
+  }
+  std::sort(ms.begin(), ms.end());
+  if (!ms.empty())
+    std::printf(
+        "measure 5 (cost of one portrait from a photo, models loaded; goal <= 300 ms): median %.0f "
+        "ms, "
+        "p90 %.0f ms, max %.0f ms over %zu AFW photos\n",
+        ms[ms.size() / 2], ms[ms.size() * 9 / 10], ms.back(), ms.size());
   return kExitOk;
 }
 

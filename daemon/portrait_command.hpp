@@ -22,6 +22,14 @@ struct PortraitArgs {
 // written); 2 for a bad --set.
 int run_portrait(const PortraitArgs& args);
 
+struct EvalPortraitArgs {
+  std::string data_dir;     // the shared data (default: as eval's)
+  std::string config_path;  // optional: its [tracker] settings
+};
+// Prints issue 16's measures 1 (same person, same portrait, on the one-person
+// clips) and 5 (the cost of one portrait from a photo).
+int run_eval_portrait(const EvalPortraitArgs& args);
+
 struct TrainPortraitStatsArgs {
   std::vector<std::string> data_dirs;  // folders of iBUG .pts files
   std::string out_path;

@@ -1,6 +1,7 @@
 #include "portrait/organ_library.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <set>
 

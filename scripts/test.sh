@@ -4,8 +4,7 @@
 #      video with real ffmpeg/ffprobe), then the V4L2 suite under qemu
 #      (tests/v4l2/; TOONFACE_V4L2_TESTS=0 skips it);
 #   2. the pipeline's threads under ThreadSanitizer, and the unit tests of
-#      common/, daemon/io/, the pipeline and the config loader under
-#      AddressSanitizer + UBSan;
+#      common/, daemon/io/ and the pipeline under AddressSanitizer + UBSan;
 #   3. the libFuzzer harnesses (fuzz/run.sh: built with clang, the saved
 #      crash inputs and seeds replayed through the parsers under ASan + UBSan
 #      (tests/fuzz/), each parser fuzzed for 6 s; about 2.5 minutes: the
@@ -48,15 +47,16 @@ cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTOONFACE_SANITIZE=t
 cmake --build build-tsan -j"$jobs" --target test_pipeline
 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" build-tsan/tests/test_pipeline
 
-echo "== AddressSanitizer + UBSan: common, io, pipeline, config"
+# (The config loader's crash inputs run under ASan + UBSan in the fuzzing
+# step below, toml++ instrumented too; test_config is not built here again.)
+echo "== AddressSanitizer + UBSan: common, io, pipeline"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTOONFACE_SANITIZE=address,undefined \
   -DTOONFACE_WERROR=ON >/dev/null
-cmake --build build-asan -j"$jobs" --target test_common test_io test_pipeline test_config
+cmake --build build-asan -j"$jobs" --target test_common test_io test_pipeline
 export ASAN_OPTIONS="detect_leaks=1" UBSAN_OPTIONS="halt_on_error=1 print_stacktrace=1"
 build-asan/tests/test_common
 build-asan/tests/test_io
 build-asan/tests/test_pipeline
-build-asan/tests/test_config
 unset ASAN_OPTIONS UBSAN_OPTIONS
 
 echo "== fuzzing: every parser of outside input (fuzz/run.sh)"

@@ -17,6 +17,10 @@ function(toonface_test_folder name)
   add_executable(test_${name} ${sources})
   target_link_libraries(test_${name} PRIVATE ${libraries} GTest::gtest GTest::gtest_main)
   target_include_directories(test_${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  # Test code at -O1: its speed is not what is measured (the libraries keep
+  # their own -O2/-O3), and gtest's templates compile in 70% of -O2's time
+  # (preview_test.cpp: 11.6 s against 16.2 s, 2-core machine).
+  target_compile_options(test_${name} PRIVATE $<$<CONFIG:RelWithDebInfo,Release>:-O1>)
   target_compile_definitions(test_${name} PRIVATE
     TOONFACE_DEFAULT_DATA_DIR="${TOONFACE_DEFAULT_DATA_DIR}"
     TOONFACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -54,7 +58,8 @@ if(TARGET test_pipeline)
     ${PROJECT_SOURCE_DIR}/daemon/pipeline.cpp ${PROJECT_SOURCE_DIR}/avatar/mapper.cpp)
 endif()
 # The config loader and its TOML guard built from their own sources, so the
-# ASan/UBSan build (scripts/test.sh) need not compile the rest of the daemon.
+# sanitizer builds need not compile the rest of the daemon (CI runs its
+# crash inputs under ASan in the fuzzing step instead: scripts/test.sh).
 toonface_test_folder(config toonface_io tomlplusplus::tomlplusplus)
 if(TARGET test_config)
   target_sources(test_config PRIVATE

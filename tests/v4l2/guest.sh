@@ -503,17 +503,24 @@ test_consumers() {
   }
   wait_writer "$excl"
   sleep 2
-  local i
-  for i in 1 2; do
-    rm -f /tmp/c.rgb
-    if timeout "$(lim 30)" ffmpeg -nostdin -loglevel error -y -f v4l2 -i "$excl" -frames:v 30 \
-      -f rawvideo -pix_fmt rgb24 /tmp/c.rgb 2>/tmp/c.err; then
-      report_check_n "consumers.reader$i" /tmp/c.rgb 640x480 30
-    else
-      fail "consumers.reader$i" "ffmpeg failed: $(tail -n 2 /tmp/c.err | tr '\n' ' ')"
-    fi
-    sleep 2
-  done
+  # The first reader is ffmpeg, the second v4l2-ctl (its raw YUYV checked as
+  # it is): another client's open after the first one's close, without a
+  # second ffmpeg start (15-25 s under TCG).
+  rm -f /tmp/c.rgb /tmp/c.raw
+  if timeout "$(lim 30)" ffmpeg -nostdin -loglevel error -y -f v4l2 -i "$excl" -frames:v 30 \
+    -f rawvideo -pix_fmt rgb24 /tmp/c.rgb 2>/tmp/c.err; then
+    report_check_n consumers.reader1 /tmp/c.rgb 640x480 30
+  else
+    fail consumers.reader1 "ffmpeg failed: $(tail -n 2 /tmp/c.err | tr '\n' ' ')"
+  fi
+  sleep 2
+  if timeout "$(lim 30)" v4l2-ctl -d "$excl" --stream-mmap --stream-count=30 --stream-to=/tmp/c.raw \
+    >/dev/null 2>/tmp/c.err; then
+    report_check_n consumers.reader2 /tmp/c.raw 640x480 30 yuyv422
+  else
+    fail consumers.reader2 "v4l2-ctl failed: $(tail -n 2 /tmp/c.err | tr '\n' ' ')"
+  fi
+  sleep 2
   # A third reader takes 150 frames in a row; how fast it got them is a
   # figure (reported here, judged by no test: a reader under emulation on a
   # busy host may be what is slow; the speed group measures it).
