@@ -42,4 +42,15 @@ Result<nlohmann::json> read_json_file(const std::string& path, std::uintmax_t ma
   return parse_json(text.value(), path);
 }
 
+Status check_format(const nlohmann::json& j, const std::string& origin, std::string_view format,
+                    int version) {
+  if (!j.is_object() || !j.contains("format") || j["format"] != format)
+    return Error{origin + ": not a " + std::string(format) + " file"};
+  if (!j.contains("version") || !j["version"].is_number_integer() ||
+      j["version"].get<long long>() != version)
+    return Error{origin + ": version " + (j.contains("version") ? j["version"].dump() : "missing") +
+                 ", this toonface reads version " + std::to_string(version)};
+  return Status::success();
+}
+
 }  // namespace toonface

@@ -34,4 +34,10 @@ Result<nlohmann::json> parse_json(std::string_view text, const std::string& orig
 Result<nlohmann::json> read_json_file(const std::string& path, std::uintmax_t max_bytes,
                                       std::string_view what);
 
+// Whether `j` is an object whose "format" is `format` and "version" is
+// `version`. Errors: "ORIGIN: not a FORMAT file", "ORIGIN: version 2, this
+// toonface reads version 1" (or "version missing").
+Status check_format(const nlohmann::json& j, const std::string& origin, std::string_view format,
+                    int version);
+
 }  // namespace toonface

@@ -1,6 +1,7 @@
 #include "portrait/colours.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -178,8 +179,14 @@ std::string hex_from_lab(const Lab& lab) {
   return text;
 }
 
+bool is_hex_colour(std::string_view text) {
+  return text.size() == 7 && text[0] == '#' &&
+         std::all_of(text.begin() + 1, text.end(),
+                     [](char c) { return std::isxdigit(static_cast<unsigned char>(c)) != 0; });
+}
+
 Lab lab_from_hex(const std::string& hex) {
-  TOONFACE_CHECK(hex.size() == 7 && hex[0] == '#', "lab_from_hex(): expected #rrggbb, got " + hex);
+  TOONFACE_CHECK(is_hex_colour(hex), "lab_from_hex(): expected #rrggbb, got " + hex);
   const long v = std::strtol(hex.c_str() + 1, nullptr, 16);
   return lab_from_rgb(((v >> 16) & 255) / 255.0, ((v >> 8) & 255) / 255.0, (v & 255) / 255.0);
 }

@@ -7,6 +7,7 @@
 #include <opencv2/core/mat.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "portrait/descriptors.hpp"
 
@@ -51,7 +52,8 @@ std::map<std::string, std::string> palette_from(const FaceColours& colours);
 // smallest difference people see; issue 16's "same colour" is < 5.
 double ciede2000(const Lab& x, const Lab& y);
 
-Lab lab_from_hex(const std::string& hex);  // requires "#rrggbb"
-std::string hex_from_lab(const Lab& lab);  // clamped into sRGB
+bool is_hex_colour(std::string_view text);  // "#rrggbb"
+Lab lab_from_hex(const std::string& hex);   // requires is_hex_colour(hex)
+std::string hex_from_lab(const Lab& lab);   // clamped into sRGB
 
 }  // namespace toonface::portrait

@@ -1,9 +1,9 @@
 #include "portrait/compose.hpp"
 
 #include <algorithm>
-#include <cctype>
 
 #include "common/check.hpp"
+#include "portrait/colours.hpp"
 
 namespace toonface::portrait {
 namespace {
@@ -42,11 +42,8 @@ Status check_colours(const OrganLibrary& library, const Colours& colours) {
       for (const auto& [k, v] : library.palette) all += (all.empty() ? "" : ", ") + k;
       return Error{"'" + key + "' is not a portrait colour (" + all + ")"};
     }
-    const bool hex = value.size() == 7 && value[0] == '#' &&
-                     std::all_of(value.begin() + 1, value.end(), [](char c) {
-                       return std::isxdigit(static_cast<unsigned char>(c)) != 0;
-                     });
-    if (!hex) return Error{key + " = '" + value + "': expected a colour as #rrggbb"};
+    if (!is_hex_colour(value))
+      return Error{key + " = '" + value + "': expected a colour as #rrggbb"};
   }
   return Status::success();
 }

@@ -156,59 +156,32 @@ std::optional<Organ> organ_from_name(std::string_view name) {
   return std::nullopt;
 }
 
+// Per organ, in kOrgans order: its descriptor names, the landmarks it
+// reads and the function that measures it.
+struct OrganTable {
+  std::span<const std::string_view> names;
+  std::span<const int> points;
+  std::vector<double> (*measure)(const FacePoints&);
+};
+const std::array<OrganTable, kOrganCount> kTables = {
+    {{kFaceNames, kFacePoints, face_descriptors},
+     {kEyeNames, kEyePoints, eye_descriptors},
+     {kBrowNames, kBrowPoints, brow_descriptors},
+     {kNoseNames, kNosePoints, nose_descriptors},
+     {kMouthNames, kMouthPoints, mouth_descriptors}}};
+
 std::span<const std::string_view> descriptor_names(Organ organ) {
-  switch (organ) {
-    case Organ::kFace:
-      return kFaceNames;
-    case Organ::kEyes:
-      return kEyeNames;
-    case Organ::kBrows:
-      return kBrowNames;
-    case Organ::kNose:
-      return kNoseNames;
-    case Organ::kMouth:
-      return kMouthNames;
-  }
-  return {};
+  return kTables[static_cast<int>(organ)].names;
 }
 
 std::span<const int> organ_points(Organ organ) {
-  switch (organ) {
-    case Organ::kFace:
-      return kFacePoints;
-    case Organ::kEyes:
-      return kEyePoints;
-    case Organ::kBrows:
-      return kBrowPoints;
-    case Organ::kNose:
-      return kNosePoints;
-    case Organ::kMouth:
-      return kMouthPoints;
-  }
-  return {};
+  return kTables[static_cast<int>(organ)].points;
 }
 
 std::optional<std::vector<double>> describe(Organ organ, const FacePoints& points) {
   const std::optional<FacePoints> f = face_frame(points);
   if (!f) return std::nullopt;
-  std::vector<double> values;
-  switch (organ) {
-    case Organ::kFace:
-      values = face_descriptors(*f);
-      break;
-    case Organ::kEyes:
-      values = eye_descriptors(*f);
-      break;
-    case Organ::kBrows:
-      values = brow_descriptors(*f);
-      break;
-    case Organ::kNose:
-      values = nose_descriptors(*f);
-      break;
-    case Organ::kMouth:
-      values = mouth_descriptors(*f);
-      break;
-  }
+  std::vector<double> values = kTables[static_cast<int>(organ)].measure(*f);
   for (double v : values)
     if (!std::isfinite(v)) return std::nullopt;
   return values;

@@ -28,12 +28,8 @@ Result<FaceStats> parse_face_stats(std::string_view json_text, const std::string
   auto parsed = parse_json(json_text, origin);
   if (!parsed.ok()) return parsed.error();
   const nlohmann::json& j = parsed.value();
-  if (!j.is_object() || j.value("format", "") != kFaceStatsFormat)
-    return Error{origin + ": not a " + std::string(kFaceStatsFormat) + " file"};
-  if (!j.contains("version") || !j["version"].is_number_integer() ||
-      j["version"].get<long long>() != kFaceStatsVersion)
-    return Error{origin + ": version " + (j.contains("version") ? j["version"].dump() : "missing") +
-                 ", this toonface reads version " + std::to_string(kFaceStatsVersion)};
+  if (const Status s = check_format(j, origin, kFaceStatsFormat, kFaceStatsVersion); !s.ok())
+    return s.error();
   FaceStats stats;
   if (!j.contains("faces") || !j["faces"].is_number_integer() || j["faces"].get<long long>() < 1 ||
       j["faces"].get<long long>() > 10'000'000)

@@ -7,6 +7,7 @@
 
 #include "common/check.hpp"
 #include "common/json_file.hpp"
+#include "portrait/colours.hpp"
 
 namespace toonface::portrait {
 namespace {
@@ -25,12 +26,6 @@ bool valid_name(const std::string& name) {
   return !name.empty() && name.size() <= 40 && std::all_of(name.begin(), name.end(), [](char c) {
     return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
   });
-}
-
-bool valid_colour(const std::string& c) {
-  return c.size() == 7 && c[0] == '#' && std::all_of(c.begin() + 1, c.end(), [](char x) {
-           return std::isxdigit(static_cast<unsigned char>(x));
-         });
 }
 
 // Every "$key" string under `j` names a palette colour.
@@ -105,12 +100,8 @@ Result<OrganLibrary> parse_organ_library(std::string_view json_text, const std::
   auto parsed = parse_json(json_text, origin);
   if (!parsed.ok()) return parsed.error();
   const json& j = parsed.value();
-  if (!j.is_object() || j.value("format", "") != kOrganLibraryFormat)
-    return Error{origin + ": not a " + std::string(kOrganLibraryFormat) + " file"};
-  if (!j.contains("version") || !j["version"].is_number_integer() ||
-      j["version"].get<long long>() != kOrganLibraryVersion)
-    return Error{origin + ": version " + (j.contains("version") ? j["version"].dump() : "missing") +
-                 ", this toonface reads version " + std::to_string(kOrganLibraryVersion)};
+  if (const Status s = check_format(j, origin, kOrganLibraryFormat, kOrganLibraryVersion); !s.ok())
+    return s.error();
   OrganLibrary lib;
   if (!j.contains("head") || !j["head"].is_object())
     return Error{origin + ": head: expected an object"};
@@ -126,7 +117,7 @@ Result<OrganLibrary> parse_organ_library(std::string_view json_text, const std::
   if (!j.contains("palette") || !j["palette"].is_object())
     return Error{origin + ": palette: expected an object"};
   for (const auto& [key, value] : j["palette"].items()) {
-    if (!valid_name(key) || !value.is_string() || !valid_colour(value.get<std::string>()))
+    if (!valid_name(key) || !value.is_string() || !is_hex_colour(value.get<std::string>()))
       return Error{origin + ": palette." + key + ": expected \"#rrggbb\""};
     lib.palette[key] = value.get<std::string>();
   }
