@@ -8,7 +8,7 @@ target_include_directories(v4l2_guest_tests PRIVATE ${PROJECT_SOURCE_DIR})
 add_executable(v4l2_stall_probe stall_probe.cpp)
 
 add_executable(v4l2_frame_check frame_check.cpp)
-target_link_libraries(v4l2_frame_check PRIVATE opencv_core opencv_imgproc opencv_imgcodecs
+target_link_libraries(v4l2_frame_check PRIVATE opencv_core opencv_imgproc
                       CLI11::CLI11)
 
 # CI's subset: every point of the issue once. Under emulation a toonface

@@ -1,20 +1,24 @@
 // Compares the frames a V4L2 consumer read from the virtual camera with the
-// avatar toonface renders (a PNG from `toonface render`). Run by
-// tests/v4l2/guest.sh inside the qemu guest; prints one summary line and
-// exits non-zero when the frames are too few or are not the avatar.
+// avatar toonface renders (`toonface render`, as raw RGB24: run-qemu.sh
+// converts the PNGs on the host). Run by tests/v4l2/guest.sh inside the qemu
+// guest; prints one summary line and exits non-zero when the frames are too
+// few or are not the avatar. It links OpenCV's core and imgproc only: with
+// imgcodecs (and, through Debian's build of it, GDAL) it loaded 140 shared
+// libraries, about 10 s of every call under TCG.
 //
-//   v4l2_frame_check --frames F.rgb --size WxH --reference R.png
+//   v4l2_frame_check --frames F.rgb --size WxH --reference R.rgb
 //                    --min-frames 60 --max-mean-diff 6 [--pixfmt rgb24]
 // --pixfmt yuyv422 or yuv420p reads a device's raw frames (v4l2-ctl
 // --stream-to) and converts them here (BT.601, limited range, as ffmpeg).
 //
 // Yaw mode (the whole-path test): does the avatar's yaw follow the face's?
-//   v4l2_frame_check --size WxH --yaw-ref 1:-20=R.png --yaw-ref 1:0=R0.png ...
+//   v4l2_frame_check --size WxH --yaw-ref 1:-20=R.rgb --yaw-ref 1:0=R0.rgb ...
 //                    --segment -14=F1.rgb --segment 1=F2.rgb ... --min-frames 10
+//                    [--pixfmt yuyv422]
 // Each --segment is what a reader got while the camera showed a face of the
 // given (known) yaw; each frame's avatar yaw is that of the nearest of its
-// --yaw-ref renders: "N:YAW=PNG" belongs to segment N (1-based), a plain
-// "YAW=PNG" to every segment that has none of its own. Segment N's renders
+// --yaw-ref renders: "N:YAW=RGB" belongs to segment N (1-based), a plain
+// "YAW=RGB" to every segment that has none of its own. Segment N's renders
 // are the avatar toonface draws for that face with only the yaw changed
 // (`toonface render -p ... -p yaw=Y`): its pitch, roll and expression change
 // the picture more than a few degrees of yaw do. The
@@ -31,7 +35,6 @@
 #include <fstream>
 #include <iostream>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
@@ -81,6 +84,18 @@ double median_of(std::vector<double> v) {
   return v.empty() ? 0 : v[v.size() / 2];
 }
 
+// One raw RGB24 picture of exactly WxH (a reference); empty when the file is
+// missing or of another size.
+cv::Mat read_rgb_picture(const std::string& path, int width, int height) {
+  cv::Mat rgb(height, width, CV_8UC3);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in || in.tellg() != static_cast<std::streamoff>(rgb.total() * rgb.elemSize())) return {};
+  in.seekg(0);
+  if (!in.read(reinterpret_cast<char*>(rgb.data), static_cast<std::streamsize>(rgb.total() * 3)))
+    return {};
+  return rgb;
+}
+
 // Compared at a quarter of the size: the pose is in the large shapes.
 cv::Mat small_rgb(const cv::Mat& rgb) {
   cv::Mat out;
@@ -88,10 +103,44 @@ cv::Mat small_rgb(const cv::Mat& rgb) {
   return out;
 }
 
+// Reads raw frames of one layout (rgb24, yuyv422 or yuv420p, as a device
+// gives them to v4l2-ctl --stream-to) and hands them out as RGB.
+class RawFrames {
+ public:
+  RawFrames(const std::string& path, const std::string& pixfmt, int width, int height)
+      : in_(path, std::ios::binary) {
+    if (pixfmt == "yuyv422") {
+      raw_.create(height, width, CV_8UC2);
+      conversion_ = cv::COLOR_YUV2RGB_YUY2;
+    } else if (pixfmt == "yuv420p") {
+      raw_.create(height * 3 / 2, width, CV_8UC1);
+      conversion_ = cv::COLOR_YUV2RGB_I420;
+    } else {
+      raw_.create(height, width, CV_8UC3);
+    }
+  }
+  bool is_open() const { return in_.is_open(); }
+  // Guarantees: false at the end of the file (a partial last frame is not one).
+  bool next(cv::Mat& rgb) {
+    const auto bytes = static_cast<std::streamsize>(raw_.total() * raw_.elemSize());
+    if (!in_.read(reinterpret_cast<char*>(raw_.data), bytes)) return false;
+    if (conversion_ >= 0)
+      cv::cvtColor(raw_, rgb, conversion_);
+    else
+      rgb = raw_;
+    return true;
+  }
+
+ private:
+  std::ifstream in_;
+  cv::Mat raw_;
+  int conversion_ = -1;
+};
+
 using YawRefs = std::vector<std::pair<double, cv::Mat>>;
 
 int yaw_mode(const std::vector<std::string>& ref_args, const std::vector<std::string>& segment_args,
-             int width, int height, int min_frames, double min_span) {
+             const std::string& pixfmt, int width, int height, int min_frames, double min_span) {
   YawRefs shared_refs;
   std::vector<YawRefs> segment_refs(segment_args.size());
   for (const auto& arg : ref_args) {
@@ -110,16 +159,15 @@ int yaw_mode(const std::vector<std::string>& ref_args, const std::vector<std::st
     double yaw = 0;
     std::string path;
     if (!split_assignment(assignment, yaw, path)) {
-      std::cerr << "frame_check: bad --yaw-ref " << arg << " (want [N:]YAW=FILE.png)\n";
+      std::cerr << "frame_check: bad --yaw-ref " << arg << " (want [N:]YAW=FILE.rgb)\n";
       return 2;
     }
-    cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
-    if (bgr.cols != width || bgr.rows != height) {
-      std::cerr << "frame_check: " << path << ": missing or not " << width << "x" << height << "\n";
+    const cv::Mat rgb = read_rgb_picture(path, width, height);
+    if (rgb.empty()) {
+      std::cerr << "frame_check: " << path << ": missing or not raw RGB24 " << width << "x"
+                << height << "\n";
       return 2;
     }
-    cv::Mat rgb;
-    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
     into->emplace_back(yaw, small_rgb(rgb));
   }
   for (auto& refs : segment_refs) {
@@ -129,7 +177,6 @@ int yaw_mode(const std::vector<std::string>& ref_args, const std::vector<std::st
       return 2;
     }
   }
-  const std::size_t frame_bytes = static_cast<std::size_t>(width) * height * 3;
   std::vector<double> face_yaw, avatar_yaw;
   std::vector<std::pair<double, double>> medians;  // (face yaw, median avatar yaw)
   bool enough = true;
@@ -143,12 +190,11 @@ int yaw_mode(const std::vector<std::string>& ref_args, const std::vector<std::st
       std::cerr << "frame_check: bad --segment " << arg << " (want YAW=FRAMES.rgb)\n";
       return 2;
     }
-    std::ifstream in(path, std::ios::binary);
-    cv::Mat frame(height, width, CV_8UC3);
+    RawFrames frames(path, pixfmt, width, height);
+    cv::Mat frame;
     std::vector<double> estimates;
     std::string distances;  // the last frame's, to every render: what a failure shows
-    while (
-        in.read(reinterpret_cast<char*>(frame.data), static_cast<std::streamsize>(frame_bytes))) {
+    while (frames.next(frame)) {
       const cv::Mat small = small_rgb(frame);
       double best = 1e9, best_yaw = 0;
       distances.clear();
@@ -191,7 +237,7 @@ int yaw_mode(const std::vector<std::string>& ref_args, const std::vector<std::st
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Compare raw RGB24 frames with a reference avatar PNG"};
+  CLI::App app{"Compare raw frames with a reference avatar (raw RGB24)"};
   std::string frames_path;
   std::string reference_path;
   std::string size;
@@ -200,15 +246,17 @@ int main(int argc, char** argv) {
   std::vector<std::string> yaw_refs, segments;
   double min_span = 8;
   app.add_option("--frames", frames_path, "Raw RGB24 frames, back to back");
-  app.add_option("--reference", reference_path, "The avatar rendered by toonface");
+  app.add_option("--reference", reference_path,
+                 "The avatar rendered by toonface, raw RGB24 of --size");
   app.add_option("--size", size, "WxH of the frames")->required();
   app.add_option("--min-frames", min_frames, "Fewest frames that must be there (a segment)");
   app.add_option("--max-mean-diff", max_mean_diff, "Largest mean |difference| per frame, 0..255");
   std::string pixfmt = "rgb24";
-  app.add_option("--pixfmt", pixfmt, "--frames format: rgb24, yuyv422 or yuv420p")
+  app.add_option("--pixfmt", pixfmt,
+                 "Format of --frames and --segment files: rgb24, yuyv422 or yuv420p")
       ->check(CLI::IsMember({"rgb24", "yuyv422", "yuv420p"}));
   app.add_option("--yaw-ref", yaw_refs,
-                 "Yaw mode: [N:]YAW=PNG, the avatar (of segment N) rendered at that yaw");
+                 "Yaw mode: [N:]YAW=RGB, the avatar (of segment N) rendered at that yaw");
   app.add_option("--segment", segments, "Yaw mode: FACE_YAW=FRAMES.rgb, read while showing it");
   app.add_option("--min-span", min_span, "Yaw mode: smallest span of the avatar's yaw, degrees");
   CLI11_PARSE(app, argc, argv);
@@ -219,24 +267,17 @@ int main(int argc, char** argv) {
     std::cerr << "frame_check: bad --size " << size << "\n";
     return 2;
   }
-  if (!segments.empty()) return yaw_mode(yaw_refs, segments, width, height, min_frames, min_span);
+  if (!segments.empty())
+    return yaw_mode(yaw_refs, segments, pixfmt, width, height, min_frames, min_span);
   if (frames_path.empty() || reference_path.empty()) {
     std::cerr << "frame_check: give --frames and --reference (or --segment and --yaw-ref)\n";
     return 2;
   }
-  cv::Mat reference_bgr = cv::imread(reference_path, cv::IMREAD_COLOR);
-  if (reference_bgr.empty()) {
-    std::cerr << "frame_check: " << reference_path << ": cannot read the reference PNG\n";
+  const cv::Mat reference = read_rgb_picture(reference_path, width, height);
+  if (reference.empty()) {
+    std::cerr << "frame_check: " << reference_path << ": missing or not raw RGB24 " << size << "\n";
     return 2;
   }
-  if (reference_bgr.cols != width || reference_bgr.rows != height) {
-    std::cerr << "frame_check: " << reference_path << ": is " << reference_bgr.cols << "x"
-              << reference_bgr.rows << ", frames are " << size << "\n";
-    return 2;
-  }
-  cv::Mat reference;
-  cv::cvtColor(reference_bgr, reference, cv::COLOR_BGR2RGB);
-
   // A flat frame of the reference's mean colour must fail the tolerance,
   // or the comparison could not tell the avatar from an empty picture.
   const cv::Mat flat(height, width, CV_8UC3, cv::mean(reference));
@@ -247,33 +288,14 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  std::ifstream in(frames_path, std::ios::binary);
-  if (!in) {
+  RawFrames frames(frames_path, pixfmt, width, height);
+  if (!frames.is_open()) {
     std::cerr << "frame_check: " << frames_path << ": cannot open\n";
     return 2;
   }
-  // The raw layout of one frame, and how it becomes RGB.
-  cv::Mat raw;
-  int conversion = -1;
-  if (pixfmt == "yuyv422") {
-    raw.create(height, width, CV_8UC2);
-    conversion = cv::COLOR_YUV2RGB_YUY2;
-  } else if (pixfmt == "yuv420p") {
-    raw.create(height * 3 / 2, width, CV_8UC1);
-    conversion = cv::COLOR_YUV2RGB_I420;
-  } else {
-    raw.create(height, width, CV_8UC3);
-  }
-  const std::size_t frame_bytes = raw.total() * raw.elemSize();
   std::vector<double> diffs;
   cv::Mat frame;
-  while (in.read(reinterpret_cast<char*>(raw.data), static_cast<std::streamsize>(frame_bytes))) {
-    if (conversion >= 0)
-      cv::cvtColor(raw, frame, conversion);
-    else
-      frame = raw;
-    diffs.push_back(mean_abs_diff(frame, reference));
-  }
+  while (frames.next(frame)) diffs.push_back(mean_abs_diff(frame, reference));
 
   std::vector<double> sorted = diffs;
   std::sort(sorted.begin(), sorted.end());

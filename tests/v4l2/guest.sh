@@ -334,8 +334,8 @@ test_mjpegrun() {
 
 # The avatar toonface shows with no face (vivid's colour bars have none).
 # run-qemu.sh rendered them on the host (the same binary, at native speed).
-render_reference() { # SIZE -> /tmp/ref-SIZE.png
-  [ -f "/tmp/ref-$1.png" ] || cp "$TF_REFS/ref-$1.png" "/tmp/ref-$1.png"
+render_reference() { # SIZE -> /tmp/ref-SIZE.rgb (raw RGB24)
+  [ -f "/tmp/ref-$1.rgb" ] || cp "$TF_REFS/ref-$1.rgb" "/tmp/ref-$1.rgb"
 }
 
 # One toonface writing to both loopback devices; ffmpeg and v4l2-ctl read
@@ -396,7 +396,7 @@ report_check() { report_check_n "$1" "$2" "$3" 60 "${4:-rgb24}"; }
 report_check_n() { # NAME FRAMES SIZE MIN_FRAMES [PIXFMT: rgb24 yuyv422 yuv420p]
   local summary
   frame_read_at=${frame_read_at:-$(uptime_s)}
-  if summary=$("$frame_check" --frames "$2" --size "$3" --reference "/tmp/ref-$3.png" \
+  if summary=$("$frame_check" --frames "$2" --size "$3" --reference "/tmp/ref-$3.rgb" \
     --pixfmt "${5:-rgb24}" --min-frames "$4" --max-mean-diff 6 2>&1); then
     pass "$1" "$summary"
   else
@@ -593,12 +593,14 @@ test_loss() {
     echo "TFTEST INFO loss.rmmod toonface's video maps: $(grep -c video /proc/"$tf_pid"/maps 2>/dev/null)"
     echo "TFTEST INFO loss.rmmod log: $(grep -E 'input|error' "$tf_log" | tail -n 4 | tr '\n' ' ')"
   fi
-  rm -f /tmp/l.rgb
-  if timeout "$(lim 30)" ffmpeg -nostdin -loglevel error -y -f v4l2 -i "$excl" -frames:v 30 \
-    -f rawvideo -pix_fmt rgb24 /tmp/l.rgb 2>/tmp/l.err; then
-    report_check_n loss.idle_avatar_while_lost /tmp/l.rgb 640x480 30
+  # (v4l2-ctl, not ffmpeg: ffmpeg's start costs 15-20 s under TCG, and the
+  # vcam and consumers groups have ffmpeg read this device already)
+  rm -f /tmp/l.raw
+  if timeout "$(lim 30)" v4l2-ctl -d "$excl" --stream-mmap --stream-count=30 --stream-to=/tmp/l.raw \
+    >/dev/null 2>/tmp/l.err; then
+    report_check_n loss.idle_avatar_while_lost /tmp/l.raw 640x480 30 yuyv422
   else
-    fail loss.idle_avatar_while_lost "ffmpeg failed: $(tail -n 2 /tmp/l.err | tr '\n' ' ')"
+    fail loss.idle_avatar_while_lost "v4l2-ctl failed: $(tail -n 2 /tmp/l.err | tr '\n' ' ')"
   fi
   sleep 4 # a reopen attempt (every 3 s) against a missing device
   load_vivid && v4l2-ctl -d "$cap" --set-input 0 >/dev/null
@@ -737,7 +739,7 @@ compliance_checks() { # FORMAT SIZE
 # -> toonface (v4l2:/dev/video0) -> v4l2loopback -> ffmpeg; the avatar's
 # yaw follows the face. run-qemu.sh took three frames of video14.wmv whose
 # yaw the CLM reference gives (face-poses.txt: "YAW FILE", YUYV 720x480)
-# and drew its avatar at yaws -30..30 (ref-N-yaw-Y.png). Each pose is
+# and drew its avatar at yaws -30..30 (ref-N-yaw-Y.rgb). Each pose is
 # played (looped) into the output for a while, then ffmpeg reads frames of
 # the avatar; v4l2_frame_check --segment says which yaw each frame shows
 # and whether those follow the faces' (see frame_check.cpp). Under
@@ -798,13 +800,13 @@ test_face() {
     return
   }
   wait_writer "$excl"
-  # ref-N-yaw-Y.png: pose N's avatar drawn at yaw Y (run-qemu.sh).
+  # ref-N-yaw-Y.rgb: pose N's avatar drawn at yaw Y (run-qemu.sh).
   local yaw_refs=() pose
-  for file in "$TF_REFS"/ref-[0-9]-yaw-*.png; do
+  for file in "$TF_REFS"/ref-[0-9]-yaw-*.rgb; do
     pose=${file##*/ref-}
     pose=${pose%%-*}
     yaw=${file##*-yaw-}
-    yaw_refs+=(--yaw-ref "$pose:${yaw%.png}=$file")
+    yaw_refs+=(--yaw-ref "$pose:${yaw%.rgb}=$file")
   done
   # Between poses a grey frame, until the tracker has lost the face: each
   # pose is then acquired by the detector, as the host's replay that drew
@@ -839,16 +841,18 @@ test_face() {
     # 90 frames are read and the last 15 judged: under emulation a render can
     # take two seconds, so the first frames a reader gets may still be the
     # previous pose's render repeated (the output repeats the last render).
+    # The reader is v4l2-ctl, its raw YUYV converted by frame_check: ffmpeg's
+    # start took 15-20 s a pose under TCG.
     local first_line
     first_line=$(($(wc -l <"$track_log") + 1))
-    rm -f "/tmp/face-$n.rgb" "/tmp/face-$n-all.rgb"
-    if timeout "$(lim 30)" ffmpeg -nostdin -loglevel error -y -f v4l2 -i "$excl" -frames:v 90 \
-      -f rawvideo -pix_fmt rgb24 "/tmp/face-$n-all.rgb" 2>/tmp/face.err; then
-      tail -c $((15 * 640 * 480 * 3)) "/tmp/face-$n-all.rgb" >"/tmp/face-$n.rgb"
+    rm -f "/tmp/face-$n.yuyv" "/tmp/face-$n-all.yuyv"
+    if timeout "$(lim 30)" v4l2-ctl -d "$excl" --stream-mmap --stream-count=90 \
+      --stream-to="/tmp/face-$n-all.yuyv" >/dev/null 2>/tmp/face.err; then
+      tail -c $((15 * 640 * 480 * 2)) "/tmp/face-$n-all.yuyv" >"/tmp/face-$n.yuyv"
     else
-      echo "TFTEST INFO face: ffmpeg failed on pose $n: $(tail -n 2 /tmp/face.err | tr '\n' ' ')"
+      echo "TFTEST INFO face: v4l2-ctl failed on pose $n: $(tail -n 2 /tmp/face.err | tr '\n' ' ')"
     fi
-    segments+=(--segment "$yaw=/tmp/face-$n.rgb")
+    segments+=(--segment "$yaw=/tmp/face-$n.yuyv")
     echo "TFTEST INFO face: pose $n (face yaw $yaw) read at $(uptime_s) s; the tracker meanwhile:" \
       "$(tail -n +"$first_line" "$track_log" | track_summary)"
   done <"$poses"
@@ -857,8 +861,8 @@ test_face() {
   stop_toonface
   grep -E 'frames: |output: written' "$tf_log" | sed 's/^/  /'
   local summary
-  if summary=$("$frame_check" --size 640x480 "${yaw_refs[@]}" "${segments[@]}" --min-frames 10 \
-    --min-span 8 2>&1); then
+  if summary=$("$frame_check" --size 640x480 --pixfmt yuyv422 "${yaw_refs[@]}" "${segments[@]}" \
+    --min-frames 10 --min-span 8 2>&1); then
     pass face.yaw_follows "$summary"
   else
     fail face.yaw_follows "$(echo "$summary" | tr '\n' ' ')"

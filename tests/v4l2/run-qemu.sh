@@ -65,6 +65,15 @@ for size in 320x240 640x480 1280x720; do
     die "toonface render --size $size failed"
 done
 
+# The guest's frame_check reads them raw (RGB24): decoding a PNG there
+# would need OpenCV's imgcodecs, whose 140 shared libraries took ~10 s to
+# load per call under TCG.
+to_rgb() { # PNG -> the same name, .rgb
+  ffmpeg -nostdin -loglevel error -y -i "$1" -f rawvideo -pix_fmt rgb24 "${1%.png}.rgb" ||
+    die "cannot convert $1 to raw RGB"
+}
+for size in 320x240 640x480 1280x720; do to_rgb "$refs/ref-$size.png"; done
+
 # toonface's model caches (tracker/model_cache.hpp), made here at native
 # speed in a folder the guest reads (its XDG_CACHE_HOME): decoding dlib's
 # models and writing the caches under emulation made each guest's first
@@ -82,12 +91,12 @@ XDG_CACHE_HOME="$refs/cache" CACHE_DIRECTORY="" "$build/daemon/toonface" track-i
 # 22, CLM's +10, ours says +1). For each, the avatar toonface draws for that
 # face: the frame held for 3 s is replayed here (native speed) with
 # --params-log, and the rig parameters of its last frame are drawn again
-# with only the yaw swept over -30..30 (ref-N-yaw-Y.png). A reader's frame
+# with only the yaw swept over -30..30 (ref-N-yaw-Y.png, .rgb). A reader's frame
 # shows the yaw of the nearest of those. One set of neutral renders for all
 # poses does not work: frame 47's face is also pitched +14 and rolled -17,
 # which matched the neutral render at yaw -25 better than any other.
 # face-poses.txt: "YAW FILE" a line, in the order of the refs' N.
-rm -f "$refs/face-poses.txt" "$refs"/ref-yaw-*.png "$refs"/ref-[0-9]-yaw-*.png
+rm -f "$refs/face-poses.txt" "$refs"/ref-yaw-*.* "$refs"/ref-[0-9]-yaw-*.*
 if [[ " $tests " == *" all "* || " $tests " == *" face "* ]]; then
   for f in video/webcam/video14.wmv video/webcam/clm_reference/video14_pose.txt; do
     [ -f "$data/$f" ] || die "test data missing: $data/$f (the face test needs it; set TOONFACE_DATA)"
@@ -117,6 +126,7 @@ if [[ " $tests " == *" all "* || " $tests " == *" face "* ]]; then
       "$build/daemon/toonface" render --size 640x480 "${params[@]/#/-p}" -p "yaw=$ref_yaw" \
         --out "$refs/ref-$n-yaw-$ref_yaw.png" >/dev/null 2>&1 ||
         die "toonface render of frame $frame at yaw $ref_yaw failed"
+      to_rgb "$refs/ref-$n-yaw-$ref_yaw.png"
     done
     echo "$yaw $refs/face-$frame.yuyv" >>"$refs/face-poses.txt.new"
     echo "v4l2 rig: face $n (video14 frame $frame, CLM yaw $yaw): avatar drawn natively with" \
