@@ -24,7 +24,9 @@ set(parser_sources
   tracker/pose_model.cpp tracker/shape_model.cpp tracker/pnp_pose.cpp tracker/still_detector.cpp
   tracker/svm_model.cpp tracker/libsvm_text.cpp tracker/svm_model_file.cpp tracker/smile_model.cpp
   tracker/emotion_model.cpp tracker/expression_features.cpp tracker/landmark_fitter.cpp
-  tracker/model_cache.cpp)
+  tracker/model_cache.cpp
+  portrait/colours.cpp portrait/compose.cpp portrait/descriptors.cpp portrait/face_stats.cpp
+  portrait/match.cpp portrait/organ_library.cpp portrait/portrait.cpp)
 list(TRANSFORM parser_sources PREPEND ${PROJECT_SOURCE_DIR}/)
 
 if(TOONFACE_FUZZ OR TOONFACE_SANITIZE)

@@ -51,6 +51,8 @@ shipped() {
     face3d) echo models/face3d_68.json ;;
     box_mapping) echo models/box_mapping.json ;;
     smile_model) echo models/smile_svm.json ;;
+    organ_library) echo models/portrait/organs.json ;;
+    face_stats) echo models/portrait/face_stats.json ;;
   esac
 }
 

@@ -5,12 +5,18 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include "avatar/rig.hpp"
 #include "avatar/scene.hpp"
 #include "daemon/config.hpp"
 #include "daemon/io/sink.hpp"
+#include "portrait/compose.hpp"
+#include "portrait/face_stats.hpp"
+#include "portrait/match.hpp"
+#include "portrait/organ_library.hpp"
 #include "tracker/emotion_model.hpp"
 #include "tracker/expression_features.hpp"
 #include "tracker/landmark_fitter.hpp"
@@ -130,6 +136,60 @@ Outcome shape_predictor(std::string_view bytes) {
   return outcome;
 }
 
+// What the portrait targets match against: the shipped organ library and
+// face statistics, and the shape model's mean face (a frontal face). Read
+// once per process; a missing shipped file is a broken checkout, not input.
+struct ShippedPortrait {
+  portrait::OrganLibrary library;
+  portrait::FaceStats stats;
+  portrait::FacePoints face{};
+};
+
+const ShippedPortrait& shipped_portrait() {
+  static const ShippedPortrait shipped = [] {
+    ShippedPortrait s;
+    auto library = portrait::load_organ_library(TOONFACE_SOURCE_DIR "/models/portrait/organs.json");
+    auto stats = portrait::load_face_stats(TOONFACE_SOURCE_DIR "/models/portrait/face_stats.json");
+    auto pdm = tracker::load_pdm(TOONFACE_SOURCE_DIR "/models/pdm_68.json");
+    if (!library || !stats || !pdm) {
+      std::fprintf(stderr, "fuzz: the shipped portrait files or pdm_68.json do not load\n");
+      std::abort();
+    }
+    s.library = std::move(library).value();
+    s.stats = std::move(stats).value();
+    for (int i = 0; i < portrait::kFacePointCount; ++i)
+      s.face[static_cast<size_t>(i)] = {pdm->mean[static_cast<size_t>(2 * i)],
+                                        pdm->mean[static_cast<size_t>(2 * i + 1)]};
+    return s;
+  }();
+  return shipped;
+}
+
+// What `toonface portrait` does with a library and statistics: match a face,
+// compose the rig and load it as render would.
+Outcome compose_portrait(const portrait::OrganLibrary& library, const portrait::FaceStats& stats) {
+  const std::vector<portrait::OrganChoice> choices =
+      portrait::match_organs(library, stats, shipped_portrait().face, {});
+  const std::string rig = portrait::compose_rig(library, choices, {}, "fuzz").dump();
+  return outcome_of(avatar::parse_rig(rig, "fuzz-portrait.json"));
+}
+
+Outcome organ_library(std::string_view bytes) {
+  Result<portrait::OrganLibrary> library = portrait::parse_organ_library(bytes, "fuzz-organs.json");
+  if (!library) return library.error().message;
+  // A library that loads may still compose a rig that does not (the rig
+  // loader says so); only a crash or a hang is a finding.
+  compose_portrait(*library, shipped_portrait().stats);
+  return std::nullopt;
+}
+
+Outcome face_stats(std::string_view bytes) {
+  Result<portrait::FaceStats> stats = portrait::parse_face_stats(bytes, "fuzz-face-stats.json");
+  if (!stats) return stats.error().message;
+  compose_portrait(shipped_portrait().library, *stats);
+  return std::nullopt;
+}
+
 constexpr std::array kTargets = {
     Target{"config", config},
     Target{"rig", rig},
@@ -142,6 +202,8 @@ constexpr std::array kTargets = {
     Target{"emotion_model", emotion_model},
     Target{"libsvm_text", libsvm_text},
     Target{"shape_predictor", shape_predictor},
+    Target{"organ_library", organ_library},
+    Target{"face_stats", face_stats},
 };
 
 }  // namespace

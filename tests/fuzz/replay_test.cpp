@@ -264,6 +264,8 @@ TEST(FuzzTargets, ShippedFilesAreAccepted) {
       {"box_mapping", source / "models/box_mapping.json"},
       {"smile_model", source / "models/smile_svm.json"},
       {"emotion_model", source / "models/emotion_svm.json"},
+      {"organ_library", source / "models/portrait/organs.json"},
+      {"face_stats", source / "models/portrait/face_stats.json"},
   };
   for (const auto& [name, path] : shipped) {
     const Target* target = find_target(name);
