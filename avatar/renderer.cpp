@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -130,17 +131,31 @@ class GlRenderer final : public Renderer {
 
   ImageView render(const RigParams& params) override {
     TOONFACE_CHECK(make_current(), "OSMesaMakeCurrent failed on an initialised context");
-    const std::span<const Vertex> vertices = scene_.build(params);
-    triangles_ = vertices.size() / 3;
-    glClear(GL_COLOR_BUFFER_BIT);
-    // Orphaning the buffer each frame avoids waiting on the previous draw.
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size_bytes()), vertices.data(),
-                 GL_STREAM_DRAW);
-    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(vertices.size()));
-    glFinish();  // OSMesa copies the frame into pixels_ here
-    if (settings_.background_rgba[3] < 255) unpremultiply();
+    if (fading_from_ && fade_left_ > 0) {
+      // The old rig's picture, then the new one's, mixed on the CPU: a
+      // whole-picture fade (drawing the new rig translucent over the old
+      // would show its own parts through each other).
+      draw(*fading_from_, params);
+      faded_.assign(pixels_.begin(), pixels_.end());
+      draw(scene_, params);
+      const int new_weight = 256 * (fade_total_ - fade_left_ + 1) / (fade_total_ + 1);
+      for (std::size_t i = 0; i < pixels_.size(); ++i)
+        pixels_[i] = static_cast<std::uint8_t>(
+            (pixels_[i] * new_weight + faded_[i] * (256 - new_weight) + 128) >> 8);
+      if (--fade_left_ == 0) fading_from_.reset();
+    } else {
+      draw(scene_, params);
+    }
     return ImageView{pixels_.data(), settings_.width_px, settings_.height_px,
                      settings_.width_px * 4, PixelFormat::kRgba32};
+  }
+
+  void replace_rig(Rig rig, int fade_frames) override {
+    TOONFACE_CHECK(fade_frames >= 0, "fade_frames must not be negative");
+    SceneBuilder next(std::move(rig), settings_.width_px, settings_.height_px, settings_.antialias);
+    if (fade_frames > 0) fading_from_.emplace(std::move(scene_));
+    scene_ = std::move(next);
+    fade_total_ = fade_left_ = fade_frames;
   }
 
   const std::string& gl_renderer() const override { return gl_renderer_; }
@@ -151,6 +166,19 @@ class GlRenderer final : public Renderer {
     if (OSMesaGetCurrentContext() == context_) return true;
     return OSMesaMakeCurrent(context_, pixels_.data(), GL_UNSIGNED_BYTE, settings_.width_px,
                              settings_.height_px) == GL_TRUE;
+  }
+
+  // One scene into pixels_, straight alpha.
+  void draw(SceneBuilder& scene, const RigParams& params) {
+    const std::span<const Vertex> vertices = scene.build(params);
+    triangles_ = vertices.size() / 3;
+    glClear(GL_COLOR_BUFFER_BIT);
+    // Orphaning the buffer each frame avoids waiting on the previous draw.
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size_bytes()), vertices.data(),
+                 GL_STREAM_DRAW);
+    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(vertices.size()));
+    glFinish();  // OSMesa copies the frame into pixels_ here
+    if (settings_.background_rgba[3] < 255) unpremultiply();
   }
 
   // The view promises straight alpha; blending produced premultiplied.
@@ -168,6 +196,12 @@ class GlRenderer final : public Renderer {
   RenderSettings settings_;
   OSMesaContext context_;
   SceneBuilder scene_;
+  // While a replaced rig fades out (replace_rig): its scene, the renders
+  // left, and its picture of the current frame.
+  std::optional<SceneBuilder> fading_from_;
+  int fade_total_ = 0;
+  int fade_left_ = 0;
+  std::vector<std::uint8_t> faded_;
   std::vector<std::uint8_t> pixels_;
   std::string gl_renderer_;
   GLuint program_ = 0;

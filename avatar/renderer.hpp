@@ -39,6 +39,13 @@ class Renderer {
   // until the next render() or the renderer's destruction.
   virtual ImageView render(const RigParams& params) = 0;
 
+  // Render-loop thread (the one that calls render()). From the next render()
+  // on the renderer draws `rig`; over the next `fade_frames` renders (0: at
+  // once) the old rig's picture fades into the new one's, both drawn and
+  // mixed, so a switch (the portrait replacing the generic rig) does not
+  // jump. Costs one scene set-up (SceneBuilder), not a context or shaders.
+  virtual void replace_rig(Rig rig, int fade_frames) = 0;
+
   virtual const std::string& gl_renderer() const = 0;  // GL_RENDERER string
   // Triangles in the last frame (for benchmarks).
   virtual std::size_t last_triangle_count() const { return 0; }

@@ -9,10 +9,10 @@
 # under 50 kB/min after the warm-up, 0 late ticks at 640x480).
 #
 #   bench/soak.sh [--minutes N] [--warmup S] [--clip FILE] [--size WxH] [--file-output [mkv|mp4]]
-#                 [--reload-every S] [--churn-every S] [--build DIR]
+#                 [--reload-every S] [--churn-every S] [--build DIR] [--log FILE]
 #
 # --file-output adds a file target, .mkv unless mp4 is given (the recording's
-# own memory shows then).
+# own memory shows then). --log keeps the daemon's log (stderr) in FILE.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -24,6 +24,7 @@ file_output=0
 reload_every_s=20
 churn_every_s=15
 build=build
+keep_log=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --minutes) minutes=$2; shift 2 ;;
@@ -41,6 +42,7 @@ while [ $# -gt 0 ]; do
     --reload-every) reload_every_s=$2; shift 2 ;;
     --churn-every) churn_every_s=$2; shift 2 ;;
     --build) build=$2; shift 2 ;;
+    --log) keep_log=$2; shift 2 ;;
     *) echo "soak.sh: unknown argument $1 (see the header of bench/soak.sh)" >&2; exit 2 ;;
   esac
 done
@@ -60,6 +62,7 @@ pids=()
 cleanup() {
   for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
   wait 2>/dev/null || true
+  [ -n "$keep_log" ] && cp "$work/daemon.log" "$keep_log"
   rm -rf "$work"
 }
 trap cleanup EXIT

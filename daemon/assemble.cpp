@@ -85,6 +85,29 @@ Result<std::unique_ptr<tracker::FaceTracker>> create_tracker(const Config& confi
   return std::move(face_tracker.value());
 }
 
+Result<StartRig> start_rig(const Config& config, const std::string& kept_portrait) {
+  if (!config.avatar.is_portrait()) {
+    auto rig = avatar::load_rig(config.avatar.rig);
+    if (!rig.ok()) return rig.error();
+    return StartRig{std::move(rig).value(), false};
+  }
+  std::error_code ec;
+  if (!kept_portrait.empty() && std::filesystem::exists(kept_portrait, ec)) {
+    auto kept = avatar::load_rig(kept_portrait);
+    if (kept.ok()) {
+      spdlog::info("portrait: the one kept in {} (SIGUSR2 makes a new one)", kept_portrait);
+      return StartRig{std::move(kept).value(), true};
+    }
+    spdlog::warn("portrait: the kept one is passed over ({}); a new one is made",
+                 kept.error().message);
+  }
+  auto generic = avatar::load_rig(avatar::builtin_rig_path("kid"));
+  if (!generic.ok()) return generic.error();
+  spdlog::info(
+      "portrait: the kid is shown until the portrait is made from the first frontal frames");
+  return StartRig{std::move(generic).value(), false};
+}
+
 avatar::RenderSettings render_settings(const Config& config) {
   avatar::RenderSettings render;
   render.width_px = config.output.width_px;
@@ -154,7 +177,10 @@ Result<PipelineParts> assemble_pipeline(const Config& config,
   if (!face_tracker.ok()) return face_tracker.error();
   parts.tracker = std::move(face_tracker.value());
 
-  auto renderer = create_renderer(config, std::nullopt);
+  // (A replay builds its clip's own portrait: it never reads a kept one.)
+  auto rig = start_rig(config, "");
+  if (!rig.ok()) return rig.error();
+  auto renderer = create_renderer(config, std::move(rig->rig));
   if (!renderer.ok()) return renderer.error();
   parts.renderer = std::move(renderer.value());
 

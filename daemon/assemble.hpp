@@ -23,6 +23,16 @@ tracker::TrackerSettings tracker_settings(const TrackerConfig& tracker);
 Result<std::unique_ptr<tracker::FaceTracker>> create_tracker(const Config& config,
                                                              bool realtime_input);
 avatar::RenderSettings render_settings(const Config& config);
+// The rig a pipeline starts with: the one config.avatar.rig names; with
+// rig = "portrait", the portrait kept in `kept_portrait` when that names a
+// file that loads as a rig (kept = true), else the generic rig shown until
+// a portrait is built (the kid). A kept file that does not load is said
+// once and passed over. Any thread.
+struct StartRig {
+  avatar::Rig rig;
+  bool kept_portrait = false;
+};
+Result<StartRig> start_rig(const Config& config, const std::string& kept_portrait);
 // On the thread that renders (its GL context is current there). With `rig`
 // already loaded, or else the one config.avatar.rig names.
 Result<std::unique_ptr<avatar::Renderer>> create_renderer(const Config& config,

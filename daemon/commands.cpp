@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -25,6 +26,7 @@
 #include "daemon/face_json.hpp"
 #include "daemon/json_lines_log.hpp"
 #include "daemon/logging.hpp"
+#include "daemon/portrait_builder.hpp"
 #include "daemon/pose_sources.hpp"
 #include "daemon/preview.hpp"
 #include "daemon/reloader.hpp"
@@ -35,6 +37,29 @@ namespace toonface::daemon {
 namespace {
 
 namespace fs = std::filesystem;
+
+// With rig = "portrait": this pipeline run's portrait builder, whose
+// portraits go to the render loop through control.pending_rig; null for
+// another rig. `keep_file` (empty: none) is where it keeps them.
+Result<std::unique_ptr<PortraitBuilder>> portrait_builder_for(const Config& config,
+                                                              const std::string& origin,
+                                                              const std::string& keep_file,
+                                                              PipelineControl& control) {
+  if (!config.avatar.is_portrait()) return std::unique_ptr<PortraitBuilder>{};
+  return PortraitBuilder::create(config.avatar.portrait, origin, keep_file,
+                                 [&control](avatar::Rig rig) {
+                                   std::lock_guard lock(control.mutex);
+                                   control.pending_rig = std::move(rig);
+                                 });
+}
+
+std::function<void(const cv::Mat&, const tracker::FaceState&)> portrait_tap(
+    PortraitBuilder* builder) {
+  if (builder == nullptr) return {};
+  return [builder](const cv::Mat& bgr, const tracker::FaceState& state) {
+    builder->offer(bgr, state);
+  };
+}
 
 void log_report(const PipelineReport& r) {
   const double tracked_pct =
@@ -201,6 +226,12 @@ int run_replay(const ReplayArgs& args) {
   const OnStop stop_pipeline([&] { control.stop = true; });
   // A cut file, or one without frames, is the source's error at its end
   // (io::FileSourceOptions::require_complete), as in track-video.
+  const std::string origin = args.config_path.empty() ? "replay" : args.config_path;
+  auto portrait = portrait_builder_for(config, origin, "", control);
+  if (!portrait.ok()) {
+    print_error(portrait.error().message);
+    return kExitUsage;
+  }
   auto parts = assemble_pipeline(
       config, io::FileSourceOptions{.realtime = args.realtime, .require_complete = true});
   if (!parts.ok()) {
@@ -208,6 +239,7 @@ int run_replay(const ReplayArgs& args) {
     return kExitFailure;
   }
   PipelineOptions options;
+  options.analysed_tap = portrait_tap(portrait->get());
   options.pacing = args.realtime ? Pacing::kRealtime : Pacing::kAsFastAsPossible;
   options.output_fps = config.output.fps;
   options.keep_alive = false;
@@ -267,6 +299,9 @@ int run_daemon(const RunArgs& args) {
   // the daemon too: the pipeline checks control.stop before its first tick.
   PipelineControl control;
   std::atomic<bool> quit{false};
+  // rig = "portrait": the running pipeline's builder (SIGUSR2 reaches it).
+  std::mutex portrait_mutex;
+  std::unique_ptr<PortraitBuilder> portrait;
   Reloader reloader(args.config_path, control);
   SignalWatcher signals(
       [&] {
@@ -279,6 +314,13 @@ int run_daemon(const RunArgs& args) {
         spdlog::info(
             "recalibrating: the user's rest (eyes, brows, mouth, head pose) is "
             "estimated again from the next frames");
+      },
+      [&] {
+        std::lock_guard lock(portrait_mutex);
+        if (portrait)
+          portrait->rebuild();
+        else
+          spdlog::info("SIGUSR2 (make the portrait again): the rig is not \"portrait\"");
       });
 
   auto loaded = load_config(args.config_path);
@@ -308,6 +350,11 @@ int run_daemon(const RunArgs& args) {
       spdlog::error("{}; not writing it any more", failed->message);
   };
 
+  if (auto checked = portrait_builder_for(loaded.value().config, args.config_path, "", control);
+      !checked.ok()) {
+    print_error(checked.error().message);
+    return kExitUsage;
+  }
   auto started = start_parts(loaded.value().config);
   if (!started.ok()) {
     print_error(started.error().message);
@@ -319,6 +366,7 @@ int run_daemon(const RunArgs& args) {
   // (their pts keep rising); new ones start at their own first frame.
   using Clock = std::chrono::steady_clock;
   const Clock::time_point first_start = Clock::now();
+  PortraitConfig portrait_config;
   for (bool first = true;; first = false) {
     const Config config = reloader.current_config();
     PipelineOptions options;
@@ -330,6 +378,26 @@ int run_daemon(const RunArgs& args) {
     options.mapper = mapper_settings(config.avatar);
     options.frame_tap = preview_tap(preview.get());
     if (track_log) options.state_tap = log_state;
+    {
+      // A new run, a new builder (the old one's worker is joined here).
+      // One that starts with the kept portrait is done until SIGUSR2, or
+      // until [avatar.portrait] changes.
+      std::lock_guard lock(portrait_mutex);
+      const bool portrait_changed = !first && !(portrait_config == config.avatar.portrait);
+      portrait_config = config.avatar.portrait;
+      portrait.reset();
+      const std::string keep = kept_portrait_file(config);
+      auto made = portrait_builder_for(config, args.config_path, keep, control);
+      if (!made.ok()) {
+        spdlog::error("portrait: {}; the rig shown stays", made.error().message);
+      } else if ((portrait = std::move(made).value())) {
+        if (portrait_changed)
+          portrait->rebuild();
+        else if (!keep.empty() && avatar::load_rig(keep).ok())
+          portrait->mark_done();
+      }
+      options.analysed_tap = portrait_tap(portrait.get());
+    }
     if (!first) {
       const double period_s = 1.0 / config.output.fps;
       const auto ticks = static_cast<std::int64_t>(
@@ -364,6 +432,10 @@ int run_daemon(const RunArgs& args) {
     control.stop = quit.load();
   }
   sd_notify(0, "STOPPING=1");
+  {
+    std::lock_guard lock(portrait_mutex);
+    portrait.reset();
+  }
   close_sinks(running.parts.sinks);
   log_preview(preview.get());
   spdlog::info("stopped");

@@ -13,6 +13,7 @@
 #include "common/file_read.hpp"
 #include "daemon/io/sink.hpp"
 #include "daemon/toml_guard.hpp"
+#include "portrait/colours.hpp"
 
 namespace toonface::daemon {
 namespace {
@@ -193,6 +194,34 @@ Result<AvatarMapConfig> read_avatar_map(const toml::table* table, const std::str
   return map;
 }
 
+// [avatar.portrait] over `portrait`'s values: frames, collect_s, keep, and
+// any other key an organ class (a variant name or "auto") or, ending in
+// "_colour", a palette key (a colour). The names are the organ library's,
+// checked against it when the pipeline is built.
+Result<PortraitConfig> read_portrait(const toml::table* table, const std::string& origin,
+                                     PortraitConfig portrait) {
+  if (table == nullptr) return portrait;
+  TableReader r(table, "avatar.portrait", origin);
+  portrait.frames = r.get("frames", portrait.frames);
+  portrait.collect_s = r.get("collect_s", portrait.collect_s);
+  portrait.keep = r.get("keep", portrait.keep);
+  if (r.failed()) return Error{r.error()};
+  constexpr std::string_view kColour = "_colour";
+  for (const auto& [key_node, node] : *table) {
+    const std::string key(key_node.str());
+    if (key == "frames" || key == "collect_s" || key == "keep") continue;
+    const std::optional<std::string> value = node.value_exact<std::string>();
+    if (!value)
+      return Error{key_error(origin, "avatar.portrait." + key,
+                             "expected a string (a variant, \"auto\" or \"#rrggbb\")")};
+    if (key.size() > kColour.size() && key.ends_with(kColour))
+      portrait.colours[key.substr(0, key.size() - kColour.size())] = *value;
+    else
+      portrait.organs[key] = *value;
+  }
+  return portrait;
+}
+
 // Why the file at `path` cannot be read: "PATH: no such file", or that it is
 // a folder, a FIFO or a device, or too big (common/file_read.hpp). Never an
 // exception, since a reload validates on the signal thread.
@@ -202,6 +231,28 @@ std::optional<std::string> unreadable_file(const std::string& path, std::uintmax
   if (!fs::exists(path, ec)) return path + ": " + (ec ? ec.message() : "no such file");
   if (Status file = check_regular_file(path, max_bytes, what); !file.ok())
     return file.error().message;
+  return std::nullopt;
+}
+
+std::optional<Error> check_portrait(const PortraitConfig& portrait, const std::string& origin) {
+  if (!(portrait.frames >= 1 && portrait.frames <= 50))
+    return Error{key_error(origin, "avatar.portrait.frames", "must be 1..50")};
+  if (!(portrait.collect_s >= 0.5 && portrait.collect_s <= 60))
+    return Error{key_error(origin, "avatar.portrait.collect_s", "must be 0.5..60 seconds")};
+  for (const auto& [key, value] : portrait.colours) {
+    if (!portrait::is_hex_colour(value))
+      return Error{key_error(origin, "avatar.portrait." + key + "_colour",
+                             "expected \"#rrggbb\" (got \"" + value + "\")")};
+  }
+  for (const auto& [key, value] : portrait.organs) {
+    if (value.empty())
+      return Error{key_error(origin, "avatar.portrait." + key, "must not be empty (or \"auto\")")};
+  }
+  for (const auto& [key, path] : {std::pair{"the organ library", portrait.library_path},
+                                  {"the face statistics", portrait.stats_path}}) {
+    if (auto bad = unreadable_file(path, kMaxJsonModelBytes, "portrait model"))
+      return Error{key_error(origin, "avatar.rig", std::string(key) + ": " + *bad)};
+  }
   return std::nullopt;
 }
 
@@ -256,6 +307,10 @@ Config default_config() {
   config.tracker.pdm_model_path = (fs::path(default_models_dir()) / "pdm_68.json").string();
   config.tracker.face3d_model_path = (fs::path(default_models_dir()) / "face3d_68.json").string();
   config.tracker.box_mapping_path = (fs::path(default_models_dir()) / "box_mapping.json").string();
+  config.avatar.portrait.library_path =
+      (fs::path(default_models_dir()) / "portrait" / "organs.json").string();
+  config.avatar.portrait.stats_path =
+      (fs::path(default_models_dir()) / "portrait" / "face_stats.json").string();
   return config;
 }
 
@@ -371,10 +426,14 @@ Result<LoadedConfig> validate_config(Config config, const std::string& origin) {
   if (auto bad = check_avatar_map(av.map, origin)) return *bad;
 
   // A bare name is one of the shipped rigs.
-  if (av.rig.find('/') == std::string::npos && !av.rig.ends_with(".json"))
-    av.rig = (fs::path(default_models_dir()) / "rigs" / (av.rig + ".json")).string();
-  if (auto bad = unreadable_file(av.rig, kMaxRigBytes, "rig file"))
-    return Error{key_error(origin, "avatar.rig", *bad)};
+  if (av.is_portrait()) {
+    if (auto bad = check_portrait(av.portrait, origin)) return *bad;
+  } else {
+    if (av.rig.find('/') == std::string::npos && !av.rig.ends_with(".json"))
+      av.rig = (fs::path(default_models_dir()) / "rigs" / (av.rig + ".json")).string();
+    if (auto bad = unreadable_file(av.rig, kMaxRigBytes, "rig file"))
+      return Error{key_error(origin, "avatar.rig", *bad)};
+  }
 
   static const std::set<std::string> levels = {"trace", "debug", "info", "warn", "error"};
   if (!levels.contains(config.log.level))
@@ -473,10 +532,14 @@ Result<LoadedConfig> parse_config(const std::string& toml_text, const std::strin
         r.get("expression_min_cutoff_hz", config.avatar.expression_min_cutoff_hz);
     config.avatar.expression_beta = r.get("expression_beta", config.avatar.expression_beta);
     const toml::table* map = r.table("map");
+    const toml::table* portrait = r.table("portrait");
     if (r.failed()) return Error{r.error()};
     auto map_config = read_avatar_map(map, origin, config.avatar.map);
     if (!map_config.ok()) return map_config.error();
     config.avatar.map = map_config.value();
+    auto portrait_config = read_portrait(portrait, origin, config.avatar.portrait);
+    if (!portrait_config.ok()) return portrait_config.error();
+    config.avatar.portrait = portrait_config.value();
     r.reject_unknown();
     if (r.failed()) return Error{r.error()};
   }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -95,14 +96,37 @@ struct AvatarMapConfig {
   ChannelConfig mouth_open{.min = -1, .max = 1};
 };
 
+// rig = "portrait" (docs/portrait.md, "In the daemon"): the user's own
+// cartoon, built from the first good frontal frames.
+inline constexpr const char* kPortraitRig = "portrait";
+
+struct PortraitConfig {
+  // Organ class -> variant ("auto": matched on the face). Checked against
+  // the organ library when the pipeline is built (the config loader does
+  // not read the library).
+  std::map<std::string, std::string> organs;
+  // Palette key ("hair", "skin", ...) -> "#rrggbb", over the sampled colours.
+  std::map<std::string, std::string> colours;
+  int frames = 10;         // frontal frames averaged into the shape
+  double collect_s = 3.0;  // gathered for this long after the first usable one
+  // `run` keeps the portrait in the state directory and starts with it next
+  // time (replay always builds its clip's own).
+  bool keep = true;
+  std::string library_path;  // models/portrait/organs.json
+  std::string stats_path;    // models/portrait/face_stats.json
+  bool operator==(const PortraitConfig&) const = default;
+};
+
 struct AvatarConfig {
   std::array<int, 4> background_rgba = {48, 160, 96, 255};
   double lost_ease_s = 0.6;   // tracking lost -> neutral over this time
   double found_ease_s = 0.3;  // face found -> back to the tracked pose
   double follow_s = 0.05;     // time constant the avatar follows the face with
-  // A rig name ("kid", "cat": models/rigs/NAME.json) or a rig file path;
-  // after loading, the path.
+  // A rig name ("kid", "cat": models/rigs/NAME.json), a rig file path, or
+  // "portrait"; after loading, the path (or "portrait").
   std::string rig = "kid";
+  PortraitConfig portrait;
+  bool is_portrait() const { return rig == kPortraitRig; }
   double calibrate_s = 2.0;      // seconds of tracking averaged into the neutral face
   bool auto_blink = true;        // blink by itself when the eyes are not tracked
   double breath_period_s = 4.5;  // 0: no breathing

@@ -12,6 +12,7 @@
 #include <filesystem>
 
 #include "daemon/assemble.hpp"
+#include "daemon/portrait_builder.hpp"
 
 namespace toonface::daemon {
 namespace {
@@ -53,7 +54,8 @@ std::string sink_key(const io::OutputSpec& spec, const OutputConfig& output) {
 
 bool same_renderer(const Config& a, const Config& b) {
   return a.output.width_px == b.output.width_px && a.output.height_px == b.output.height_px &&
-         a.avatar.rig == b.avatar.rig && a.avatar.background_rgba == b.avatar.background_rgba;
+         a.avatar.rig == b.avatar.rig && a.avatar.background_rgba == b.avatar.background_rgba &&
+         a.avatar.portrait == b.avatar.portrait;
 }
 
 // What open_sink() would refuse in an output opened only at the commit, found
@@ -143,9 +145,15 @@ Result<NextParts> prepare(const Config& next, const RunningSummary* running,
   if (stopped()) return kCancelled;
 
   if (running == nullptr || !same_renderer(next, running->config)) {
-    auto rig = avatar::load_rig(next.avatar.rig);
+    auto rig = start_rig(next, kept_portrait_file(next));
     if (!rig.ok()) return rig.error();
-    parts.rig = std::move(rig.value());
+    parts.rig = std::move(rig->rig);
+    // The organ and colour choices, against the library: a reload naming
+    // a variant that is not there is refused here, not after the restart.
+    if (next.avatar.is_portrait()) {
+      auto checked = PortraitBuilder::create(next.avatar.portrait, "config", "", {});
+      if (!checked.ok()) return checked.error();
+    }
   }
 
   std::vector<bool> claimed(running != nullptr ? running->sink_keys.size() : 0, false);

@@ -163,8 +163,7 @@ struct TrackResult {
 
 void track_loop(tracker::FaceTracker& face_tracker, LatestSlot<io::Frame>& frames,
                 LatestSlot<tracker::FaceState>& states, TrackResult& result,
-                const std::function<void(const tracker::FaceState&)>& state_tap,
-                const std::atomic<std::uint64_t>& recalibrations) {
+                const PipelineOptions& options, const std::atomic<std::uint64_t>& recalibrations) {
   cv::Mat gray;
   std::uint64_t recalibrated = recalibrations.load();
   bool was_tracked = false;
@@ -212,9 +211,14 @@ void track_loop(tracker::FaceTracker& face_tracker, LatestSlot<io::Frame>& frame
     }
     tracked_run = state.tracked ? tracked_run + 1 : 0;
     was_tracked = state.tracked;
+    if (options.state_tap) options.state_tap(state);
+    if (options.analysed_tap) {
+      const cv::Mat bgr(frame->height_px, frame->width_px, CV_8UC3, frame->pixels.data(),
+                        static_cast<std::size_t>(frame->stride_bytes));
+      options.analysed_tap(bgr, state);
+    }
     // The frame's buffer goes back to the pool here, before we publish.
     frame.reset();
-    if (state_tap) state_tap(state);
     states.publish(state);
   }
   states.close();
@@ -277,9 +281,8 @@ PipelineReport run_pipeline_keeping_parts(PipelineParts& parts, const PipelineOp
 
   std::jthread capture_thread(
       [&] { capture_loop(parts.source, parts.reopen, options, control, frames, end, capture); });
-  std::jthread track_thread([&] {
-    track_loop(*parts.tracker, frames, states, track, options.state_tap, control.recalibrations);
-  });
+  std::jthread track_thread(
+      [&] { track_loop(*parts.tracker, frames, states, track, options, control.recalibrations); });
 
   avatar::Mapper mapper(options.mapper);
   std::uint64_t mapper_recalibrated = control.recalibrations.load();
@@ -375,13 +378,16 @@ PipelineReport run_pipeline_keeping_parts(PipelineParts& parts, const PipelineOp
         break;
     }
 
+    std::optional<avatar::Rig> next_rig;
     {
       std::lock_guard lock(control.mutex);
       if (control.pending_mapper) {
         mapper.set_settings(*control.pending_mapper);
         control.pending_mapper.reset();
       }
+      next_rig.swap(control.pending_rig);
     }
+    if (next_rig) parts.renderer->replace_rig(std::move(*next_rig), options.rig_fade_ticks);
     if (const std::uint64_t asked = control.recalibrations.load(); asked != mapper_recalibrated) {
       mapper_recalibrated = asked;
       mapper.recalibrate();

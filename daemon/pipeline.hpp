@@ -76,6 +76,13 @@ struct PipelineOptions {
   // the render loop sees it (run --track-log). Must return quickly and not
   // throw: it runs between two camera frames.
   std::function<void(const tracker::FaceState&)> state_tap;
+  // Called on the track thread with every analysed frame (BGR, valid only
+  // during the call) and its state, after state_tap (the portrait builder's
+  // candidates). The same rules: quick, never waits, does not throw.
+  std::function<void(const cv::Mat& bgr, const tracker::FaceState&)> analysed_tap;
+  // A rig handed over through PipelineControl::pending_rig fades in over
+  // this many ticks.
+  int rig_fade_ticks = 15;
 };
 
 // Shared between the render loop and whoever steers it (signal handling).
@@ -87,6 +94,9 @@ struct PipelineControl {
   // A new mapper setting to apply at the next tick (config reload).
   std::mutex mutex;
   std::optional<avatar::MapperSettings> pending_mapper;
+  // A rig to draw from the next tick on (the portrait, once built), faded
+  // in over PipelineOptions::rig_fade_ticks. Any thread may set it.
+  std::optional<avatar::Rig> pending_rig;
 };
 
 struct PipelineReport {

@@ -18,8 +18,10 @@
 #include "daemon/config.hpp"
 #include "daemon/io/source.hpp"
 #include "daemon/logging.hpp"
+#include "daemon/portrait_builder.hpp"
 #include "daemon/signals.hpp"
 #include "portrait/face_stats.hpp"
+#include "portrait/frame_picker.hpp"
 #include "portrait/portrait.hpp"
 #include "portrait/train/measure_stats.hpp"
 #include "tracker/shape_model.hpp"
@@ -28,13 +30,6 @@ namespace toonface::daemon {
 namespace {
 
 namespace fs = std::filesystem;
-
-portrait::FacePoints face_points(const tracker::Landmarks& landmarks) {
-  portrait::FacePoints points;
-  for (int i = 0; i < portrait::kFacePointCount; ++i)
-    points[i] = {landmarks.points_px[i].x, landmarks.points_px[i].y};
-  return points;
-}
 
 // What --set says: organ classes' variants and palette colours.
 struct HandChoices {
@@ -90,7 +85,7 @@ Result<PortraitFace> face_from_photo(const std::string& path, tracker::FaceTrack
   if (faces.empty()) return Error{path + ": no face found"};
   PortraitFace face;
   face.bgr = bgr.value();
-  face.shape = face_points(faces.front().landmarks);  // largest first
+  face.shape = portrait_points(faces.front().landmarks);  // largest first
   face.colour_face = face.shape;
   if (faces.size() > 1) face.note = std::to_string(faces.size()) + " faces; the largest is used";
   if (auto why = portrait::why_not_portrait(face.shape)) return Error{path + ": " + *why};
@@ -98,20 +93,9 @@ Result<PortraitFace> face_from_photo(const std::string& path, tracker::FaceTrack
 }
 
 // A clip's usable frames (tracked with confidence, frontal, eyes open), in
-// `segments` equal spans of its duration: each span's best frames and a
-// copy of its very best one (where colours are sampled).
+// `segments` equal spans of its duration, each span's picked apart.
 struct ClipMoments {
-  struct Candidate {
-    double score = 0;
-    portrait::FacePoints points;
-  };
-  struct Span {
-    std::vector<Candidate> usable;  // best first (sorted at the end)
-    double best_score = 0;
-    cv::Mat best_bgr;
-    portrait::FacePoints best_points;
-  };
-  std::vector<Span> spans;
+  std::vector<portrait::FramePicker> spans;
   std::uint64_t frames = 0;
   std::string why_last;  // why the last unusable frame was not used
 };
@@ -138,37 +122,15 @@ Result<ClipMoments> scan_clip(const std::string& path, tracker::FaceTracker& tra
     const auto state = tracker.track(gray, frame.capture_time_us, frame.sequence);
     ++m.frames;
     if (!first_us) first_us = frame.capture_time_us;
-    if (!state.tracked || state.confidence < 0.5) continue;
-    const portrait::FacePoints points = face_points(state.face.landmarks);
-    if (auto why = portrait::why_not_portrait(points)) {
-      m.why_last = *why;
-      continue;
-    }
+    if (!state.tracked || state.confidence < kPortraitMinConfidence) continue;
     const double t_s = static_cast<double>(frame.capture_time_us - *first_us) * 1e-6;
     const double duration = info.duration_s > 0 ? info.duration_s : 1.0;
     const int span = std::clamp(static_cast<int>(t_s / duration * segments), 0, segments - 1);
-    ClipMoments::Span& sp = m.spans[static_cast<std::size_t>(span)];
-    const ClipMoments::Candidate c{portrait::portrait_frame_score(points), points};
-    if (sp.usable.empty() || c.score > sp.best_score) {
-      sp.best_score = c.score;
-      bgr.copyTo(sp.best_bgr);
-      sp.best_points = points;
-    }
-    sp.usable.push_back(c);
+    if (auto why = m.spans[static_cast<std::size_t>(span)].offer(
+            portrait_points(state.face.landmarks), bgr))
+      m.why_last = *why;
   }
-  for (auto& sp : m.spans)
-    std::sort(sp.usable.begin(), sp.usable.end(),
-              [](const auto& a, const auto& b) { return a.score > b.score; });
   return m;
-}
-
-// The mean of the best `count` candidates of the spans.
-portrait::FacePoints mean_of_best(const std::vector<ClipMoments::Candidate>& best_first,
-                                  std::size_t count) {
-  std::vector<portrait::FacePoints> shapes;
-  for (std::size_t i = 0; i < std::min(count, best_first.size()); ++i)
-    shapes.push_back(best_first[i].points);
-  return portrait::mean_face(shapes);
 }
 
 // The clip's best ten frames (frontal, eyes open, mouth shut) averaged, the
@@ -176,16 +138,16 @@ portrait::FacePoints mean_of_best(const std::vector<ClipMoments::Candidate>& bes
 Result<PortraitFace> face_from_clip(const std::string& path, tracker::FaceTracker& tracker) {
   auto scanned = scan_clip(path, tracker, 1);
   if (!scanned.ok()) return scanned.error();
-  const ClipMoments::Span& all = scanned->spans.front();
-  if (all.usable.empty())
+  const auto picked = scanned->spans.front().pick(10);
+  if (!picked)
     return Error{path + ": no frame of " + std::to_string(scanned->frames) +
                  " shows a usable face" +
                  (scanned->why_last.empty() ? "" : " (" + scanned->why_last + ")")};
   PortraitFace face;
-  face.shape = mean_of_best(all.usable, 10);
-  face.bgr = all.best_bgr;
-  face.colour_face = all.best_points;
-  face.note = std::to_string(std::min<std::size_t>(all.usable.size(), 10)) + " frontal frames of " +
+  face.shape = picked->shape;
+  face.bgr = picked->bgr;
+  face.colour_face = picked->colour_face;
+  face.note = std::to_string(picked->averaged) + " frontal frames of " +
               std::to_string(scanned->frames) + " averaged";
   return face;
 }
@@ -383,9 +345,10 @@ int run_eval_portrait(const EvalPortraitArgs& args) {
     }
     std::vector<portrait::Portrait> made;
     for (const auto& span : scanned->spans) {
-      if (span.usable.empty()) continue;
-      made.push_back(portrait::make_portrait(*library, *stats, mean_of_best(span.usable, 5),
-                                             span.best_bgr, span.best_points, {}, {}, "eval"));
+      const auto picked = span.pick(5);
+      if (!picked) continue;
+      made.push_back(portrait::make_portrait(*library, *stats, picked->shape, picked->bgr,
+                                             picked->colour_face, {}, {}, "eval"));
     }
     std::printf("  %-40s %2zu moments of 10 with a frontal face",
                 fs::path(clip).filename().string().c_str(), made.size());
@@ -461,7 +424,7 @@ int run_eval_portrait(const EvalPortraitArgs& args) {
     cv::cvtColor(bgr.value(), gray, cv::COLOR_BGR2GRAY);
     const auto faces = tracker->find_faces(gray, tracker::StillFraming::kFindFaces);
     if (faces.empty()) continue;
-    const auto points = face_points(faces.front().landmarks);
+    const auto points = portrait_points(faces.front().landmarks);
     const auto made =
         portrait::make_portrait(*library, *stats, points, bgr.value(), points, {}, {}, "eval");
     const bool loads = avatar::parse_rig(made.rig.dump(), "eval").ok();
@@ -489,7 +452,7 @@ int run_train_portrait_stats(const TrainPortraitStatsArgs& args) {
     return kExitFailure;
   }
   std::vector<portrait::FacePoints> faces;
-  for (const tracker::Landmarks& l : *shapes) faces.push_back(face_points(l));
+  for (const tracker::Landmarks& l : *shapes) faces.push_back(portrait_points(l));
   std::vector<std::string> sources;
   for (const auto& d : args.data_dirs)
     sources.push_back("300-W " + fs::path(d).lexically_normal().filename().string() +

@@ -17,7 +17,8 @@
 namespace toonface::daemon {
 namespace {
 
-// SIGUSR2 is ours alone: the destructors send it to end the waiting thread.
+// SIGUSR2: the daemon's "make the portrait again", and what the destructors
+// send to end the waiting thread (SignalWatcher tells the two apart).
 sigset_t control_set() {
   sigset_t set;
   sigemptyset(&set);
@@ -64,26 +65,31 @@ void block_control_signals() {
 }
 
 SignalWatcher::SignalWatcher(std::function<void()> on_stop, std::function<void()> on_reload,
-                             std::function<void()> on_recalibrate) {
-  thread_ = std::thread([on_stop = std::move(on_stop), on_reload = std::move(on_reload),
-                         on_recalibrate = std::move(on_recalibrate)] {
-    const sigset_t set = control_set();
-    for (;;) {
-      int signal_number = 0;
-      if (sigwait(&set, &signal_number) != 0) continue;
-      if (signal_number == SIGUSR2) return;
-      if (signal_number == SIGHUP) {
-        if (on_reload) on_reload();
-      } else if (signal_number == SIGUSR1) {
-        if (on_recalibrate) on_recalibrate();
-      } else if (on_stop) {
-        on_stop();
-      }
-    }
-  });
+                             std::function<void()> on_recalibrate,
+                             std::function<void()> on_rebuild) {
+  thread_ =
+      std::thread([this, on_stop = std::move(on_stop), on_reload = std::move(on_reload),
+                   on_recalibrate = std::move(on_recalibrate), on_rebuild = std::move(on_rebuild)] {
+        const sigset_t set = control_set();
+        for (;;) {
+          int signal_number = 0;
+          if (sigwait(&set, &signal_number) != 0) continue;
+          if (signal_number == SIGUSR2) {
+            if (ending_.load()) return;
+            if (on_rebuild) on_rebuild();
+          } else if (signal_number == SIGHUP) {
+            if (on_reload) on_reload();
+          } else if (signal_number == SIGUSR1) {
+            if (on_recalibrate) on_recalibrate();
+          } else if (on_stop) {
+            on_stop();
+          }
+        }
+      });
 }
 
 SignalWatcher::~SignalWatcher() {
+  ending_ = true;
   pthread_kill(thread_.native_handle(), SIGUSR2);
   thread_.join();
 }

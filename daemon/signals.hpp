@@ -16,6 +16,7 @@
 // with the same code.
 #pragma once
 
+#include <atomic>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -28,17 +29,21 @@ namespace toonface::daemon {
 void block_control_signals();
 
 // Owns the waiting thread. on_stop runs for SIGTERM/SIGINT, on_reload for
-// SIGHUP, on_recalibrate for SIGUSR1, all on the watcher's thread; an empty
-// one ignores its signal. Destroying the watcher ends it.
+// SIGHUP, on_recalibrate for SIGUSR1, on_rebuild (the portrait) for SIGUSR2,
+// all on the watcher's thread; an empty one ignores its signal. Destroying
+// the watcher ends it.
 class SignalWatcher {
  public:
   SignalWatcher(std::function<void()> on_stop, std::function<void()> on_reload,
-                std::function<void()> on_recalibrate = {});
+                std::function<void()> on_recalibrate = {}, std::function<void()> on_rebuild = {});
   ~SignalWatcher();
   SignalWatcher(const SignalWatcher&) = delete;
   SignalWatcher& operator=(const SignalWatcher&) = delete;
 
  private:
+  // Set before the destructor's own SIGUSR2, which then ends the thread
+  // rather than asking for a rebuild.
+  std::atomic<bool> ending_{false};
   std::thread thread_;
 };
 

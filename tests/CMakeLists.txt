@@ -60,10 +60,11 @@ endif()
 # The config loader and its TOML guard built from their own sources, so the
 # sanitizer builds need not compile the rest of the daemon (CI runs its
 # crash inputs under ASan in the fuzzing step instead: scripts/test.sh).
-toonface_test_folder(config toonface_io tomlplusplus::tomlplusplus)
+toonface_test_folder(config toonface_io tomlplusplus::tomlplusplus opencv_core opencv_imgproc)
 if(TARGET test_config)
   target_sources(test_config PRIVATE
-    ${PROJECT_SOURCE_DIR}/daemon/config.cpp ${PROJECT_SOURCE_DIR}/daemon/toml_guard.cpp)
+    ${PROJECT_SOURCE_DIR}/daemon/config.cpp ${PROJECT_SOURCE_DIR}/daemon/toml_guard.cpp
+    ${PROJECT_SOURCE_DIR}/portrait/colours.cpp)
   target_compile_definitions(test_config PRIVATE ${TOONFACE_CONFIG_DEFINITIONS})
 endif()
 toonface_test_folder(integration nlohmann_json::nlohmann_json)

@@ -294,6 +294,33 @@ TEST(AvatarRenderer, TwoRenderersInOneThreadStaySeparate) {
   EXPECT_EQ(mean_abs_diff(img_a, img_a2), 0.0);
 }
 
+// The portrait replaces the generic rig in a running renderer: a fade of a
+// few frames from the old picture to the new one, then the new rig alone.
+TEST(AvatarRenderer, AReplacedRigFadesInOverTheAskedFramesThenIsDrawnAlone) {
+  auto renderer = make_renderer(shipped_rig("kid"), 160, 120);
+  auto cat = make_renderer(shipped_rig("cat"), 160, 120);
+  ASSERT_TRUE(renderer && cat);
+  const cv::Mat kid_img = render_mat(*renderer, {});
+  const cv::Mat cat_img = render_mat(*cat, {});
+  ASSERT_GT(mean_abs_diff(kid_img, cat_img), 10.0);
+  constexpr int kFade = 4;
+  renderer->replace_rig(shipped_rig("cat"), kFade);
+  double previous_to_cat = mean_abs_diff(kid_img, cat_img);
+  for (int i = 0; i < kFade; ++i) {
+    const cv::Mat frame = render_mat(*renderer, {});
+    const double to_cat = mean_abs_diff(frame, cat_img);
+    const double to_kid = mean_abs_diff(frame, kid_img);
+    EXPECT_LT(to_cat, previous_to_cat) << "fade frame " << i << " is not nearer the new rig";
+    EXPECT_GT(to_kid, 0.5) << "fade frame " << i << " is still the old rig";
+    EXPECT_GT(to_cat, 0.5) << "fade frame " << i << " is already the new rig";
+    previous_to_cat = to_cat;
+  }
+  EXPECT_EQ(mean_abs_diff(render_mat(*renderer, {}), cat_img), 0.0);
+  // Without a fade, the next frame is the new rig.
+  renderer->replace_rig(shipped_rig("kid"), 0);
+  EXPECT_EQ(mean_abs_diff(render_mat(*renderer, {}), kid_img), 0.0);
+}
+
 TEST_P(EachRig, AntialiasingSoftensEdges) {
   auto smooth = make_renderer(shipped_rig(GetParam()), 320, 240, {48, 160, 96, 255}, true);
   auto hard = make_renderer(shipped_rig(GetParam()), 320, 240, {48, 160, 96, 255}, false);

@@ -208,6 +208,15 @@ targets = ["rtp://127.0.0.1:5004"]
         BadCase{valid_toml() + "min_face_px = \"small\"\n",
                 "tracker.min_face_px: expected a number"},
         BadCase{valid_toml() + "[camera]\nx = 1\n", "camera: unknown section"},
+        BadCase{valid_toml() + "[avatar]\nrig = \"portrait\"\n[avatar.portrait]\nframes = 0\n",
+                "avatar.portrait.frames: must be 1..50"},
+        BadCase{valid_toml() + "[avatar]\nrig = \"portrait\"\n[avatar.portrait]\ncollect_s = 0\n",
+                "avatar.portrait.collect_s: must be 0.5..60 seconds"},
+        BadCase{valid_toml() +
+                    "[avatar.portrait]\nskin_colour = \"#12345\"\n[avatar]\nrig = \"portrait\"\n",
+                "avatar.portrait.skin_colour: expected \"#rrggbb\""},
+        BadCase{valid_toml() + "[avatar]\nrig = \"portrait\"\n[avatar.portrait]\nhair = \"\"\n",
+                "avatar.portrait.hair: must not be empty"},
         BadCase{R"([input]
 source = "a.mp4"
 [output]

@@ -281,6 +281,7 @@ class SlowRenderer : public avatar::Renderer {
     ++frames_;
     return frame_of(pixels_, frames_);
   }
+  void replace_rig(avatar::Rig, int) override {}
   const std::string& gl_renderer() const override { return name_; }
 
  private:

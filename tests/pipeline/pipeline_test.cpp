@@ -92,12 +92,20 @@ class FakeTracker : public tracker::FaceTracker {
 
 class FakeRenderer : public avatar::Renderer {
  public:
+  // The ticks' rigs: which one (0 = the first, 1 after one replace_rig...)
+  // each render drew, for the tests of a rig switch.
+  explicit FakeRenderer(std::shared_ptr<std::vector<int>> rigs_drawn = nullptr)
+      : rigs_drawn_(std::move(rigs_drawn)) {}
   ImageView render(const avatar::RigParams&) override {
+    if (rigs_drawn_) rigs_drawn_->push_back(rig_);
     return ImageView{pixels_.data(), kWidth, kHeight, kWidth * 4, PixelFormat::kRgba32};
   }
+  void replace_rig(avatar::Rig, int) override { ++rig_; }
   const std::string& gl_renderer() const override { return name_; }
 
  private:
+  std::shared_ptr<std::vector<int>> rigs_drawn_;
+  int rig_ = 0;
   std::vector<std::uint8_t> pixels_ = std::vector<std::uint8_t>(kWidth * kHeight * 4);
   std::string name_ = "fake";
 };
@@ -303,6 +311,45 @@ TEST(Pipeline, ARecalibrationRequestReachesTheTrackerOnceBeforeItsNextFrame) {
                  std::make_unique<RecalibratedTracker>(&control, 10, &reached_before), &pts),
       options, control);
   EXPECT_EQ(reached_before, std::vector<std::uint64_t>{11});
+}
+
+// The portrait's path into a running pipeline: the track thread's tap sees
+// every analysed frame with its pixels, and a rig handed over through the
+// control is drawn from the next tick on, in one replace_rig with the
+// configured fade.
+TEST(Pipeline, TheAnalysedTapSeesEveryFrameAndAHandedOverRigIsDrawnFromTheNextTick) {
+  std::vector<std::int64_t> pts;
+  PipelineControl control;
+  PipelineOptions options;
+  options.pacing = Pacing::kAsFastAsPossible;
+  int tapped = 0;
+  bool pixels_seen = true;
+  options.analysed_tap = [&](const cv::Mat& bgr, const tracker::FaceState& state) {
+    ++tapped;
+    pixels_seen = pixels_seen && bgr.cols == kWidth && bgr.rows == kHeight && bgr.type() == CV_8UC3;
+    // Handed over while frame 10 is analysed, as the portrait builder's
+    // worker would (any thread).
+    if (state.frame_sequence == 10) {
+      std::lock_guard lock(control.mutex);
+      control.pending_rig = avatar::Rig{};
+    }
+  };
+  auto rigs_drawn = std::make_shared<std::vector<int>>();
+  auto parts = fake_parts(std::make_unique<FakeSource>(30, 30),
+                          std::make_unique<FakeTracker>(9999, 9999), &pts);
+  parts.renderer = std::make_unique<FakeRenderer>(rigs_drawn);
+  run_pipeline(std::move(parts), options, control);
+  EXPECT_EQ(tapped, 30);
+  EXPECT_TRUE(pixels_seen);
+  ASSERT_EQ(rigs_drawn->size(), 30u);
+  // The first rig until the hand-over, the second from then on, never back.
+  // (The track thread runs up to a slot or two ahead of the render loop: the
+  // hand-over at frame 10 reaches it at tick 8 at the earliest.)
+  const auto first_new = std::find(rigs_drawn->begin(), rigs_drawn->end(), 1);
+  ASSERT_NE(first_new, rigs_drawn->end());
+  EXPECT_GE(first_new - rigs_drawn->begin(), 7);
+  EXPECT_TRUE(std::all_of(first_new, rigs_drawn->end(), [](int r) { return r == 1; }));
+  EXPECT_FALSE(control.pending_rig.has_value());
 }
 
 // The render loop runs on the caller's thread: its exception reaches the
