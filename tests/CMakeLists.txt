@@ -17,10 +17,16 @@ function(toonface_test_folder name)
   add_executable(test_${name} ${sources})
   target_link_libraries(test_${name} PRIVATE ${libraries} GTest::gtest GTest::gtest_main)
   target_include_directories(test_${name} PRIVATE ${PROJECT_SOURCE_DIR})
-  # Test code at -O1: its speed is not what is measured (the libraries keep
-  # their own -O2/-O3), and gtest's templates compile in 70% of -O2's time
-  # (preview_test.cpp: 11.6 s against 16.2 s, 2-core machine).
-  target_compile_options(test_${name} PRIVATE $<$<CONFIG:RelWithDebInfo,Release>:-O1>)
+  # Test code at -O0: its speed is not what is measured (the libraries keep
+  # their own -O2/-O3), and gtest's templates compile in half of -O2's time
+  # (preview_test.cpp: 16.2 s at -O2, 11.2 s at -O1, 8.3 s at -O0, 2-core
+  # machine). The sanitizer builds keep -O1, as their docs advise.
+  if(TOONFACE_SANITIZE)
+    set(test_opt -O1)
+  else()
+    set(test_opt -O0)
+  endif()
+  target_compile_options(test_${name} PRIVATE $<$<CONFIG:RelWithDebInfo,Release>:${test_opt}>)
   target_compile_definitions(test_${name} PRIVATE
     TOONFACE_DEFAULT_DATA_DIR="${TOONFACE_DEFAULT_DATA_DIR}"
     TOONFACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
