@@ -128,7 +128,14 @@ std::vector<FaceDetector::Scored> FaceDetector::detect_levels(const cv::Mat& gra
   TOONFACE_CHECK(max_levels >= 0, "max_levels must be >= 0");
   const dlib::cv_image<unsigned char> image(gray);
   std::vector<dlib::rect_detection> found;
-  impl_->with_levels(max_levels)(image, found, adjust_threshold);
+  // On a copy, dropped after the scan: dlib's scanner keeps the image's
+  // feature pyramid until its next image, and never shrinks it. A full pass
+  // over a 640x480 frame left ~4 MB that no later scan reads, held for the
+  // tracker's life from the first time the face was searched that way (the
+  // soak's one-time step of bench/soak.sh, found with heaptrack). The copy
+  // costs the detector's weights, ~0.1 MB, against the scan's milliseconds.
+  dlib::frontal_face_detector scan = impl_->with_levels(max_levels);
+  scan(image, found, adjust_threshold);
   std::vector<Scored> out;
   for (const auto& d : found) {
     const auto& r = d.rect;
