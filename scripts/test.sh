@@ -33,9 +33,9 @@ cmake --build build -j"$jobs"
 (cd build && ctest --output-on-failure -j"$jobs" --timeout 600 -LE qemu)
 
 # Real V4L2 devices (vivid, v4l2loopback) in Debian's kernel under qemu
-# (tests/v4l2/): CI's subset (tests/v4l2/CMakeLists.txt), under 4 minutes on
-# a 2-core machine without KVM once the kernel is fetched and v4l2loopback
-# built (tests/v4l2/run-qemu.sh). TOONFACE_V4L2_TESTS=0 skips it.
+# (tests/v4l2/): CI's subset (tests/v4l2/CMakeLists.txt), 7-8 minutes on a
+# 2-core machine without KVM, the kernel fetch and the v4l2loopback build
+# included (tests/v4l2/run-qemu.sh). TOONFACE_V4L2_TESTS=0 skips it.
 if [ "${TOONFACE_V4L2_TESTS:-1}" = 1 ]; then
   echo "== V4L2 under qemu"
   (cd build && ctest --output-on-failure -L qemu)
