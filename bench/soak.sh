@@ -120,6 +120,17 @@ for _ in $(seq 1 600); do
 done
 
 rss_kb() { awk '/^VmRSS:/ {print $2}' "/proc/$daemon/status" 2>/dev/null || echo 0; }
+# "anonymous_kB file_kB mappings": what kind of page grows, when the RSS does.
+rss_split() {
+  awk '/^Rss:/ {r = $2} /^Anonymous:/ {a = $2} END {printf "%d %d", a, r - a}' \
+    "/proc/$daemon/smaps_rollup" 2>/dev/null || printf "0 0"
+  printf " %d" "$(wc -l <"/proc/$daemon/maps" 2>/dev/null || echo 0)"
+}
+# Per-mapping resident kB ("start-end name kB"), to name what grew.
+smaps_snapshot() {
+  awk '/^[0-9a-f]+-[0-9a-f]+ / {m = $1 " " ($6 == "" ? "[anon]" : $6)} /^Rss:/ {print m, $2}' \
+    "/proc/$daemon/smaps" 2>/dev/null >"$1" || true
+}
 
 # One sample a second: "seconds rss_kb".
 : >"$work/rss"
@@ -166,11 +177,15 @@ while sleep 1; do
   if [ $((t / 60)) -gt "$minute" ]; then
     minute=$((t / 60))
     rss=$(rss_kb)
-    echo "soak: minute $minute: rss $rss kB${previous_rss:+, $((rss - previous_rss)) kB in the minute}"
+    read -r anon file maps <<<"$(rss_split)"
+    echo "soak: minute $minute: rss $rss kB${previous_rss:+, $((rss - previous_rss)) kB in the minute}" \
+      "(anonymous $anon kB, file-backed $file kB, $maps mappings)"
     previous_rss=$rss
+    [ "$((minute * 60))" -ge "$warmup_s" ] && [ ! -f "$work/smaps.warm" ] && smaps_snapshot "$work/smaps.warm"
   fi
 done
 
+smaps_snapshot "$work/smaps.end"
 kill -TERM "$daemon"
 wait "$daemon" || { echo "soak: the daemon exited with $?" >&2; tail -5 "$work/daemon.log" >&2; }
 
@@ -215,6 +230,13 @@ awk -v warmup="$warmup_s" '
     for (t = tmax - 59; t <= tmax; t++) if (t in last) { l += last[t]; ln++ }
     printf "soak: rss after %d s of warm-up: %.0f kB (first minute) -> %.0f kB (last minute), growth %.1f kB/min (fit over %d s)\n", warmup, f / fn, l / ln, slope * 60, n
   }' "$work/rss"
+# Which mappings grew from the end of the warm-up to the end (by name).
+if [ -s "$work/smaps.warm" ] && [ -s "$work/smaps.end" ]; then
+  awk 'FNR == NR {w[$2] += $3; next} {e[$2] += $3}
+    END {for (k in e) if (e[k] - w[k] >= 64 || w[k] - e[k] >= 64) printf "soak: grew after the warm-up: %+d kB in %s\n", e[k] - w[k], k
+         for (k in w) if (!(k in e) && w[k] >= 64) printf "soak: grew after the warm-up: %+d kB in %s (gone)\n", -w[k], k}' \
+    "$work/smaps.warm" "$work/smaps.end" | sort -t: -k2 -rn | head -12
+fi
 # The heap after each restart (the daemon's own account, glibc's mallinfo2).
 grep -o "memory after the restart: .*" "$work/daemon.log" | sed 's/^/soak: /' || true
 # What the daemon warned about, once each (timestamps cut).

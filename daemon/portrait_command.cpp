@@ -156,14 +156,15 @@ int list_library(const portrait::OrganLibrary& library) {
   for (const portrait::OrganClass& oc : library.classes) {
     std::cout << oc.name << " (" << oc.variants.size() << "; "
               << (oc.organ ? "matched on the landmarks"
-                           : "by hand; default " + oc.variants.front().name)
+                           : "matched on the photo; default " + oc.variants.front().name)
               << ")\n";
     for (const portrait::Variant& v : oc.variants) {
       std::cout << "  " << v.name;
       if (v.label != v.name) std::cout << ": " << v.label;
-      if (oc.organ) {
+      if (!v.descriptor.empty()) {
         std::cout << " [";
-        const auto names = portrait::descriptor_names(*oc.organ);
+        const auto names = oc.organ ? portrait::descriptor_names(*oc.organ)
+                                    : portrait::image_feature_names(*oc.image);
         for (std::size_t i = 0; i < v.descriptor.size(); ++i) {
           char text[64];
           std::snprintf(text, sizeof text, "%s%s %.3f", i ? ", " : "",
@@ -446,18 +447,47 @@ int run_eval_portrait(const EvalPortraitArgs& args) {
 }
 
 int run_train_portrait_stats(const TrainPortraitStatsArgs& args) {
-  auto shapes = tracker::read_pts_folders(args.data_dirs);
-  if (!shapes.ok()) {
-    print_error(shapes.error().message);
-    return kExitFailure;
+  // Every face's .pts, and its photo beside it (same name, .jpg or .png)
+  // for the image features.
+  std::vector<std::string> pts;
+  for (const std::string& folder : args.data_dirs) {
+    std::error_code ec;
+    if (!fs::is_directory(folder, ec)) {
+      print_error(folder + ": not a folder");
+      return kExitFailure;
+    }
+    for (const auto& e : fs::directory_iterator(folder, ec))
+      if (e.path().extension() == ".pts") pts.push_back(e.path().string());
   }
+  std::sort(pts.begin(), pts.end());
   std::vector<portrait::FacePoints> faces;
-  for (const tracker::Landmarks& l : *shapes) faces.push_back(portrait_points(l));
+  std::vector<std::optional<portrait::ImageFeatures>> features;
+  for (const std::string& path : pts) {
+    auto l = tracker::read_pts(path);
+    if (!l.ok()) {
+      print_error(l.error().message);
+      return kExitFailure;
+    }
+    faces.push_back(portrait_points(*l));
+    features.emplace_back();
+    const auto turn = portrait::turn_measure(faces.back());
+    if (!turn || *turn > portrait::kMaxFrontalTurn) continue;  // not kept: no need to read it
+    for (const char* ext : {".jpg", ".png"}) {
+      const fs::path photo = fs::path(path).replace_extension(ext);
+      std::error_code ec;
+      if (!fs::is_regular_file(photo, ec)) continue;
+      auto bgr = read_image(photo.string(), cv::IMREAD_COLOR);
+      if (!bgr.ok()) break;
+      if (const auto fc = portrait::feature_colours(portrait::sample_colours(*bgr, faces.back())))
+        features.back() = portrait::measure_image_features(*bgr, faces.back(), *fc);
+      break;
+    }
+  }
   std::vector<std::string> sources;
   for (const auto& d : args.data_dirs)
     sources.push_back("300-W " + fs::path(d).lexically_normal().filename().string() +
-                      " annotations");
-  auto stats = portrait::measure_face_stats(faces, std::move(sources));
+                      " annotations and photos");
+  auto stats = portrait::measure_face_stats(faces, features, std::move(sources));
   if (!stats.ok()) {
     print_error(stats.error().message);
     return kExitFailure;
@@ -476,6 +506,16 @@ int run_train_portrait_stats(const TrainPortraitStatsArgs& args) {
     for (std::size_t i = 0; i < s.median.size(); ++i)
       std::fprintf(stderr, " %s %.3f +- %.3f",
                    std::string(portrait::descriptor_names(organ)[i]).c_str(), s.median[i],
+                   s.scale[i]);
+    std::fprintf(stderr, "\n");
+  }
+  std::fprintf(stderr, "  image features of %d of them:\n", stats->image_faces);
+  for (portrait::ImageClass c : portrait::kImageClasses) {
+    const auto& s = stats->of(c);
+    std::fprintf(stderr, "  %-7s", std::string(portrait::image_class_name(c)).c_str());
+    for (std::size_t i = 0; i < s.median.size(); ++i)
+      std::fprintf(stderr, " %s %.3f (sd %.3f)",
+                   std::string(portrait::image_feature_names(c)[i]).c_str(), s.median[i],
                    s.scale[i]);
     std::fprintf(stderr, "\n");
   }

@@ -25,7 +25,8 @@ set(parser_sources
   tracker/svm_model.cpp tracker/libsvm_text.cpp tracker/svm_model_file.cpp tracker/smile_model.cpp
   tracker/emotion_model.cpp tracker/expression_features.cpp tracker/landmark_fitter.cpp
   tracker/model_cache.cpp
-  portrait/colours.cpp portrait/compose.cpp portrait/descriptors.cpp portrait/face_stats.cpp
+  portrait/colours.cpp portrait/compose.cpp portrait/descriptors.cpp portrait/drawing.cpp
+  portrait/face_stats.cpp portrait/image_features.cpp
   portrait/match.cpp portrait/organ_library.cpp portrait/portrait.cpp)
 list(TRANSFORM parser_sources PREPEND ${PROJECT_SOURCE_DIR}/)
 

@@ -169,7 +169,7 @@ const ShippedPortrait& shipped_portrait() {
 // compose the rig and load it as render would.
 Outcome compose_portrait(const portrait::OrganLibrary& library, const portrait::FaceStats& stats) {
   const std::vector<portrait::OrganChoice> choices =
-      portrait::match_organs(library, stats, shipped_portrait().face, {});
+      portrait::match_organs(library, stats, shipped_portrait().face, nullptr, {});
   const std::string rig = portrait::compose_rig(library, choices, {}, "fuzz").dump();
   return outcome_of(avatar::parse_rig(rig, "fuzz-portrait.json"));
 }

@@ -1,7 +1,7 @@
 # The personalized portrait (paper 001, section III.A): organ descriptors,
 # the organ library, the organ-match model, composition into a rig.
-add_library(toonface_portrait STATIC colours.cpp compose.cpp descriptors.cpp face_stats.cpp
-            frame_picker.cpp match.cpp
+add_library(toonface_portrait STATIC colours.cpp compose.cpp descriptors.cpp drawing.cpp face_stats.cpp
+            frame_picker.cpp image_features.cpp match.cpp
             organ_library.cpp portrait.cpp)
 target_link_libraries(toonface_portrait PUBLIC toonface_common opencv_core opencv_imgproc
                       nlohmann_json::nlohmann_json)

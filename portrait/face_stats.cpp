@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <span>
 
 #include "common/check.hpp"
 #include "common/json_file.hpp"
@@ -20,6 +21,27 @@ Result<std::vector<double>> numbers(const nlohmann::json& j, std::size_t count,
     out.push_back(v.get<double>());
   }
   return out;
+}
+
+// {"names": [...], "median": [...], "scale": [...]} under holder[name].
+Result<DescriptorSpread> spread_at(const nlohmann::json& holder, const std::string& name,
+                                   std::span<const std::string_view> names,
+                                   const std::string& where) {
+  const auto it = holder.find(name);
+  if (it == holder.end()) return Error{where + ": missing"};
+  if (!it->is_object()) return Error{where + ": expected an object"};
+  // The names are checked too: a file made for other descriptors would
+  // otherwise normalise the wrong values without a word.
+  const std::vector<std::string> expected(names.begin(), names.end());
+  if (!it->contains("names") || (*it)["names"] != nlohmann::json(expected))
+    return Error{where + ".names: expected " + nlohmann::json(expected).dump()};
+  auto median = numbers(it->value("median", nlohmann::json()), names.size(), where + ".median");
+  if (!median.ok()) return median.error();
+  auto scale = numbers(it->value("scale", nlohmann::json()), names.size(), where + ".scale");
+  if (!scale.ok()) return scale.error();
+  for (double s : scale.value())
+    if (!(s > 0)) return Error{where + ".scale: every scale must be > 0"};
+  return DescriptorSpread{std::move(median.value()), std::move(scale.value())};
 }
 
 }  // namespace
@@ -45,26 +67,21 @@ Result<FaceStats> parse_face_stats(std::string_view json_text, const std::string
   if (!j.contains("organs") || !j["organs"].is_object()) return Error{origin + ": organs: missing"};
   for (Organ organ : kOrgans) {
     const std::string name(organ_name(organ));
-    const auto it = j["organs"].find(name);
-    if (it == j["organs"].end()) return Error{origin + ": organs." + name + ": missing"};
-    if (!it->is_object()) return Error{origin + ": organs." + name + ": expected an object"};
-    const std::size_t count = descriptor_names(organ).size();
-    // The names are checked too: a file made for other descriptors would
-    // otherwise normalise the wrong values without a word.
-    std::vector<std::string> expected(descriptor_names(organ).begin(),
-                                      descriptor_names(organ).end());
-    if (!it->contains("names") || (*it)["names"] != nlohmann::json(expected))
-      return Error{origin + ": organs." + name + ".names: expected " +
-                   nlohmann::json(expected).dump()};
-    auto median = numbers(it->value("median", nlohmann::json()), count,
-                          origin + ": organs." + name + ".median");
-    if (!median.ok()) return median.error();
-    auto scale = numbers(it->value("scale", nlohmann::json()), count,
-                         origin + ": organs." + name + ".scale");
-    if (!scale.ok()) return scale.error();
-    for (double s : scale.value())
-      if (!(s > 0)) return Error{origin + ": organs." + name + ".scale: every scale must be > 0"};
-    stats.organs[static_cast<int>(organ)] = {std::move(median.value()), std::move(scale.value())};
+    auto spread =
+        spread_at(j["organs"], name, descriptor_names(organ), origin + ": organs." + name);
+    if (!spread.ok()) return spread.error();
+    stats.organs[static_cast<int>(organ)] = std::move(spread.value());
+  }
+  if (!j.contains("image_faces") || !j["image_faces"].is_number_integer() ||
+      j["image_faces"].get<long long>() < 1 || j["image_faces"].get<long long>() > stats.faces)
+    return Error{origin + ": image_faces: expected a count of faces, at most faces"};
+  stats.image_faces = j["image_faces"].get<int>();
+  if (!j.contains("image") || !j["image"].is_object()) return Error{origin + ": image: missing"};
+  for (ImageClass c : kImageClasses) {
+    const std::string name(image_class_name(c));
+    auto spread = spread_at(j["image"], name, image_feature_names(c), origin + ": image." + name);
+    if (!spread.ok()) return spread.error();
+    stats.image[static_cast<int>(c)] = std::move(spread.value());
   }
   return stats;
 }
@@ -94,6 +111,16 @@ std::string face_stats_json(const FaceStats& stats) {
     o["median"] = round6(s.median);
     o["scale"] = round6(s.scale);
     j["organs"][std::string(organ_name(organ))] = o;
+  }
+  j["image_faces"] = stats.image_faces;
+  for (ImageClass c : kImageClasses) {
+    const DescriptorSpread& s = stats.of(c);
+    nlohmann::ordered_json o;
+    o["names"] =
+        std::vector<std::string>(image_feature_names(c).begin(), image_feature_names(c).end());
+    o["median"] = round6(s.median);
+    o["scale"] = round6(s.scale);
+    j["image"][std::string(image_class_name(c))] = o;
   }
   return j.dump(1) + "\n";
 }

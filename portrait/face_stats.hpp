@@ -7,6 +7,11 @@
 // deviation for a normal spread, not thrown by a few badly fitted faces). A
 // z of 1 is then equally unusual for every descriptor, so no one descriptor
 // decides the match by its unit alone.
+//
+// The image features (portrait/image_features.hpp) are spread differently:
+// most real faces have no beard and no glasses, so their median absolute
+// deviation is about 0. Their scale is the standard deviation instead,
+// which the faces that do have one widen.
 #pragma once
 
 #include <array>
@@ -16,11 +21,12 @@
 
 #include "common/result.hpp"
 #include "portrait/descriptors.hpp"
+#include "portrait/image_features.hpp"
 
 namespace toonface::portrait {
 
 inline constexpr std::string_view kFaceStatsFormat = "toonface-portrait-stats";
-inline constexpr int kFaceStatsVersion = 1;
+inline constexpr int kFaceStatsVersion = 2;  // 2: the image features
 
 struct DescriptorSpread {
   std::vector<double> median;  // per descriptor_names(organ)
@@ -29,10 +35,13 @@ struct DescriptorSpread {
 
 struct FaceStats {
   std::array<DescriptorSpread, kOrganCount> organs;
-  int faces = 0;                     // how many faces it was measured on
-  std::vector<std::string> sources;  // where they came from (free text)
+  std::array<DescriptorSpread, kImageClassCount> image;  // per image class
+  int faces = 0;                                         // how many faces it was measured on
+  int image_faces = 0;                                   // ... of which had a colour photo measured
+  std::vector<std::string> sources;                      // where they came from (free text)
 
   const DescriptorSpread& of(Organ organ) const { return organs[static_cast<int>(organ)]; }
+  const DescriptorSpread& of(ImageClass c) const { return image[static_cast<int>(c)]; }
 };
 
 // Loads and checks the file: its format and version, every organ with the

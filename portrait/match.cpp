@@ -26,7 +26,8 @@ Status check_overrides(const OrganLibrary& library, const OrganOverrides& overri
 }
 
 std::vector<OrganChoice> match_organs(const OrganLibrary& library, const FaceStats& stats,
-                                      const FacePoints& face, const OrganOverrides& overrides) {
+                                      const FacePoints& face, const ImageFeatures* features,
+                                      const OrganOverrides& overrides) {
   TOONFACE_CHECK(check_overrides(library, overrides).ok(), "match_organs(): unchecked overrides");
   std::vector<OrganChoice> choices;
   for (const OrganClass& oc : library.classes) {
@@ -52,6 +53,36 @@ std::vector<OrganChoice> match_organs(const OrganLibrary& library, const FaceSta
           }
         }
         choice.from_landmarks = !by_hand;
+      }
+    } else if (oc.image && features != nullptr) {
+      const DescriptorSpread& real = stats.of(*oc.image);
+      choice.values = features->of(*oc.image);
+      // Relative to the median real face where the class's default is
+      // "none" (OrganClass::reference), as the variants are to theirs.
+      const bool relative = oc.variants.front().name == "none";
+      bool known = false;
+      for (std::size_t i = 0; i < choice.values.size(); ++i) {
+        const double v = choice.values[i];
+        choice.z.push_back((v - (relative ? real.median[i] : 0.0)) / real.scale[i]);
+        known = known || std::isfinite(v);
+      }
+      if (known) {
+        double best = std::numeric_limits<double>::infinity();
+        for (const Variant& v : oc.variants) {
+          double d2 = 0;
+          for (std::size_t i = 0; i < choice.z.size(); ++i) {
+            if (!std::isfinite(choice.z[i])) continue;
+            const double dz = choice.z[i] - v.descriptor[i] / real.scale[i];
+            d2 += dz * dz;
+          }
+          const double d = std::sqrt(d2);
+          choice.distances.emplace_back(v.name, d);
+          if (d < best) {
+            best = d;
+            choice.variant = v.name;
+          }
+        }
+        choice.from_image = !by_hand;
       }
     }
     if (by_hand) {

@@ -24,11 +24,12 @@ struct OrganChoice {
   std::string organ_class;
   std::string variant;
   bool by_hand = false;         // an override named it
-  bool from_landmarks = false;  // chosen by the match (else by hand or the class's default)
-  std::vector<double> values;   // the face's descriptors (landmark classes)
+  bool from_landmarks = false;  // chosen by the match on the landmarks
+  bool from_image = false;      // chosen by the match on the image features
+  std::vector<double> values;   // the face's descriptors or image features (NaN: unknown)
   std::vector<double> z;        // ... normalised by real faces
-  // Per variant in library order: its distance in z space (landmark
-  // classes; empty otherwise).
+  // Per variant in library order: its distance in z space (empty when the
+  // class was not matched).
   std::vector<std::pair<std::string, double>> distances;
 };
 
@@ -37,10 +38,15 @@ using OrganOverrides = std::map<std::string, std::string>;
 
 // One choice per library class, in library order. Requires `overrides` to
 // name only classes and variants of the library (check_overrides()). The
-// classes the landmarks do not describe (hair, beard, glasses) take their
-// override or their first variant, the library's default. Any thread.
+// image classes (hair, beard, glasses) are matched on `features` when given
+// (nullptr: no colour photo to measure), in the units they are measured in
+// (a variant's are measured on its drawing, so they mean the same thing),
+// each over the real faces' scale; a feature the photo did not show is left
+// out. Without features, or with none known, a class takes its override or
+// its first variant, the library's default. Any thread.
 std::vector<OrganChoice> match_organs(const OrganLibrary& library, const FaceStats& stats,
-                                      const FacePoints& face, const OrganOverrides& overrides);
+                                      const FacePoints& face, const ImageFeatures* features,
+                                      const OrganOverrides& overrides);
 
 // Whether every override names a class and one of its variants (or "auto");
 // the error lists the variants of the class it got wrong.

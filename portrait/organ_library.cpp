@@ -8,6 +8,7 @@
 #include "common/check.hpp"
 #include "common/json_file.hpp"
 #include "portrait/colours.hpp"
+#include "portrait/drawing.hpp"
 
 namespace toonface::portrait {
 namespace {
@@ -81,6 +82,46 @@ DescriptorSpread spread_of(const std::vector<Variant>& variants) {
   return s;
 }
 
+// The image classes' variants measured on their drawings: each drawn over
+// the library's base parts and default face, in the palette's colours, on
+// a grey that is neither skin nor hair, and measured as a photo would be.
+Status measure_drawings(OrganLibrary& lib, const FacePoints& canonical, const std::string& origin) {
+  const DrawingFrame frame;
+  FacePoints px;  // the canonical landmarks in the drawing's pixels (y down)
+  for (int i = 0; i < kFacePointCount; ++i) {
+    const cv::Point2d p = frame.to_px({canonical[i].x, -canonical[i].y});
+    px[i] = {p.x, p.y};
+  }
+  FeatureColours colours;
+  colours.skin = lab_from_hex(lib.palette.count("skin") ? lib.palette.at("skin") : "#ffddbd");
+  if (lib.palette.count("hair")) colours.hair = lab_from_hex(lib.palette.at("hair"));
+  const OrganClass& face = lib.of("face");
+  for (OrganClass& oc : lib.classes) {
+    if (!oc.image) continue;
+    for (Variant& v : oc.variants) {
+      json parts = lib.base_parts;
+      for (const json& p : face.variants.front().parts) parts.push_back(p);
+      for (const json& p : v.parts) parts.push_back(p);
+      cv::Mat canvas(frame.size_px, CV_8UC3, cv::Scalar(208, 208, 208));
+      const std::string where = origin + ": classes." + oc.name + " '" + v.name + "'";
+      if (const Status s = draw_parts(canvas, frame, parts, lib.layers, lib.palette); !s.ok())
+        return Error{where + ": " + s.error().message};
+      const auto measured = measure_image_features(canvas, px, colours);
+      if (!measured) return Error{where + ": its drawing cannot be measured"};
+      v.descriptor = measured->of(*oc.image);
+      for (double d : v.descriptor)
+        if (!std::isfinite(d)) return Error{where + ": its drawing leaves a feature unmeasured"};
+    }
+    oc.reference.assign(oc.variants.front().descriptor.size(), 0.0);
+    if (oc.variants.front().name == "none") {
+      oc.reference = oc.variants.front().descriptor;
+      for (Variant& v : oc.variants)
+        for (std::size_t i = 0; i < v.descriptor.size(); ++i) v.descriptor[i] -= oc.reference[i];
+    }
+  }
+  return Status::success();
+}
+
 }  // namespace
 
 const Variant* OrganClass::find(std::string_view variant) const {
@@ -149,6 +190,7 @@ Result<OrganLibrary> parse_organ_library(std::string_view json_text, const std::
     OrganClass oc;
     oc.name = cname;
     oc.organ = organ_from_name(cname);
+    oc.image = image_class_from_name(cname);
     std::set<std::string> names;
     for (std::size_t k = 0; k < it->size(); ++k) {
       const json& v = (*it)[k];
@@ -193,6 +235,7 @@ Result<OrganLibrary> parse_organ_library(std::string_view json_text, const std::
     if (oc.organ) oc.spread = spread_of(oc.variants);
     lib.classes.push_back(std::move(oc));
   }
+  if (const Status s = measure_drawings(lib, canonical, origin); !s.ok()) return s.error();
   return lib;
 }
 

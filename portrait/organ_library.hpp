@@ -19,6 +19,7 @@
 #include "common/result.hpp"
 #include "portrait/descriptors.hpp"
 #include "portrait/face_stats.hpp"
+#include "portrait/image_features.hpp"
 
 namespace toonface::portrait {
 
@@ -33,15 +34,25 @@ inline constexpr std::array<std::string_view, 8> kOrganClasses = {
 struct Variant {
   std::string name;   // lower_case, unique in its class
   std::string label;  // for people: "Long, wavy"
-  // Landmark classes: what the drawing depicts, per descriptor_names().
+  // What the drawing depicts: landmark classes per descriptor_names(),
+  // measured on the points it declares; image classes per
+  // image_feature_names(), measured on its drawing (drawn over the default
+  // face, portrait/drawing.hpp), less the class's reference (below).
   std::vector<double> descriptor;
   nlohmann::json parts;  // rig parts (docs/rig-format.md); colours may be "$palette_key"
 };
 
 struct OrganClass {
-  std::string name;            // one of kOrganClasses
-  std::optional<Organ> organ;  // set for the landmark-described classes
+  std::string name;                 // one of kOrganClasses
+  std::optional<Organ> organ;       // set for the landmark-described classes
+  std::optional<ImageClass> image;  // set for hair, beard, glasses
   std::vector<Variant> variants;
+  // Image classes whose default is "none" (beard, glasses): a variant's
+  // features are taken relative to the drawing of "none", as a face's are to
+  // the median real face (which has neither): the drawings leave out what a
+  // real face has there anyway (the philtrum's shadow, the eyelids' edges).
+  // Hair is measured as it is (the reference is 0).
+  std::vector<double> reference;
   // How the variants' descriptors spread (mean and standard deviation over
   // the class): the cartoon side of the match (portrait/match.hpp).
   DescriptorSpread spread;
@@ -67,7 +78,8 @@ struct OrganLibrary {
 // exactly its organ's points and they measure; every "$key" colour is in
 // the palette; every part has a layer from `layers`. Errors are one line,
 // "FILE: classes.eyes[3] 'narrow': problem". (The parts themselves are
-// checked as a rig when a portrait is composed and loaded.) Any thread.
+// checked as a rig when a portrait is composed and loaded.) The image
+// classes' variants are drawn and measured here. Any thread.
 Result<OrganLibrary> load_organ_library(const std::string& path);
 Result<OrganLibrary> parse_organ_library(std::string_view json_text, const std::string& origin);
 

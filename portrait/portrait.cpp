@@ -69,8 +69,11 @@ Portrait make_portrait(const OrganLibrary& library, const FaceStats& stats, cons
                        const OrganOverrides& overrides, const Colours& colours,
                        const std::string& name) {
   Portrait p;
-  p.choices = match_organs(library, stats, shape, overrides);
   p.sampled = sample_colours(bgr, colour_face);
+  std::optional<ImageFeatures> features;
+  if (const auto fc = feature_colours(p.sampled))
+    features = measure_image_features(bgr, colour_face, *fc);
+  p.choices = match_organs(library, stats, shape, features ? &*features : nullptr, overrides);
   for (const auto& [key, value] : palette_from(p.sampled))
     if (library.palette.contains(key)) p.colours[key] = value;
   for (const auto& [key, value] : colours) p.colours[key] = value;
@@ -87,14 +90,22 @@ nlohmann::ordered_json portrait_report(const OrganLibrary& library, const Portra
     const OrganClass& oc = library.classes[i];
     nlohmann::ordered_json o;
     o["variant"] = c.variant;
-    o["chosen_by"] = c.by_hand ? "hand" : c.from_landmarks ? "landmarks" : "default";
-    if (oc.organ) {
+    o["chosen_by"] = c.by_hand          ? "hand"
+                     : c.from_landmarks ? "landmarks"
+                     : c.from_image     ? "image"
+                                        : "default";
+    if (!c.values.empty()) {
       nlohmann::ordered_json d;
-      const auto names = descriptor_names(*oc.organ);
+      const auto names = oc.organ ? descriptor_names(*oc.organ) : image_feature_names(*oc.image);
+      // An unknown feature (outside the photo) is null.
+      auto rounded = [](double v, double unit) {
+        return std::isfinite(v) ? nlohmann::ordered_json(std::round(v / unit) * unit)
+                                : nlohmann::ordered_json();
+      };
       for (std::size_t k = 0; k < c.values.size(); ++k)
-        d[std::string(names[k])] = {{"value", std::round(c.values[k] * 1e4) / 1e4},
-                                    {"z", std::round(c.z[k] * 1e3) / 1e3}};
-      o["descriptors"] = d;
+        d[std::string(names[k])] = {{"value", rounded(c.values[k], 1e-4)},
+                                    {"z", rounded(c.z[k], 1e-3)}};
+      o[oc.organ ? "descriptors" : "image_features"] = d;
       nlohmann::ordered_json dist;
       for (const auto& [variant, distance] : c.distances)
         dist[variant] = std::round(distance * 1e3) / 1e3;

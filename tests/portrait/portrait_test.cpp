@@ -97,7 +97,7 @@ std::vector<int> range(int first, int last) {
 
 std::map<std::string, std::string> chosen(const FacePoints& f) {
   std::map<std::string, std::string> out;
-  for (const OrganChoice& c : match_organs(library(), stats(), f, {}))
+  for (const OrganChoice& c : match_organs(library(), stats(), f, nullptr, {}))
     out[c.organ_class] = c.variant;
   return out;
 }
@@ -209,12 +209,21 @@ TEST(FaceStats, TheCommittedModelLoadsAndAWrongVersionIsRefused) {
   j["version"] = 7;
   auto r = parse_face_stats(j.dump(), "stats.json");
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().message, "stats.json: version 7, this toonface reads version 1");
-  j["version"] = 1;
+  EXPECT_EQ(r.error().message, "stats.json: version 7, this toonface reads version 2");
+  j["version"] = 2;
   j["organs"]["eyes"]["scale"][0] = 0;
   r = parse_face_stats(j.dump(), "stats.json");
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().message, "stats.json: organs.eyes.scale: every scale must be > 0");
+  j["organs"]["eyes"]["scale"][0] = 0.1;
+  j["image"]["glasses"]["names"] = {"bridge"};
+  r = parse_face_stats(j.dump(), "stats.json");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message, "stats.json: image.glasses.names: expected [\"bridge\",\"rims\"]");
+  j["image"].erase("glasses");
+  r = parse_face_stats(j.dump(), "stats.json");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message, "stats.json: image.glasses: missing");
 }
 
 // Measure 2 of issue 16 on the landmark classes: over the frontal AFW faces
@@ -256,12 +265,12 @@ TEST(OrganMatch, DifferentPeopleGetDifferentPortraits) {
   EXPECT_GE(mean, 3.0);
 }
 
-// Measure 3: moving the landmarks moves the choice the right way and leaves
-// the other organs alone.
+// Measure 3: moving the landmarks (mouth widened, eyes enlarged, jaw
+// squared) moves the choice the right way and leaves the other organs alone.
 TEST(OrganMatch, TheMatchFollowsTheFace) {
   const auto faces = frontal_afw();
   ASSERT_GE(faces.size(), 50u);
-  int checked = 0, moved_mouth = 0, moved_eyes = 0;
+  int checked = 0, moved_mouth = 0, moved_eyes = 0, moved_jaw = 0;
   for (std::size_t k = 0; k < faces.size(); k += 3, ++checked) {
     const FacePoints f = *in_face_frame(faces[k]);
     const auto before = chosen(f);
@@ -286,8 +295,21 @@ TEST(OrganMatch, TheMatchFollowsTheFace) {
       if (organ_class != "eyes") {
         EXPECT_EQ(big.at(organ_class), variant) << "face " << k << " " << organ_class;
       }
+    // The jaw squared: its lower half (4-6, 10-12) pushed out 12%.
+    FacePoints square = f;
+    for (int i : {4, 5, 6, 10, 11, 12}) square[i].x *= 1.12;
+    const auto squared = chosen(square);
+    EXPECT_GE(variant_value("face", squared.at("face"), 1),
+              variant_value("face", before.at("face"), 1) - 1e-9)
+        << "face " << k << ": " << before.at("face") << " -> " << squared.at("face");
+    moved_jaw += squared.at("face") != before.at("face");
+    for (const auto& [organ_class, variant] : before)
+      if (organ_class != "face") {
+        EXPECT_EQ(squared.at(organ_class), variant) << "face " << k << " " << organ_class;
+      }
   }
   // The changes are big enough to move most faces to another variant.
+  EXPECT_GT(moved_jaw, checked / 3) << moved_jaw << " of " << checked;
   EXPECT_GT(moved_mouth, checked / 3) << moved_mouth << " of " << checked;
   EXPECT_GT(moved_eyes, checked / 3) << moved_eyes << " of " << checked;
 }
@@ -295,8 +317,8 @@ TEST(OrganMatch, TheMatchFollowsTheFace) {
 TEST(OrganMatch, AHandsChoiceWinsAndABadOneIsRefusedWithTheVariants) {
   const auto faces = frontal_afw();
   ASSERT_FALSE(faces.empty());
-  const auto choices =
-      match_organs(library(), stats(), faces.front(), {{"hair", "curly"}, {"eyes", "almond"}});
+  const auto choices = match_organs(library(), stats(), faces.front(), nullptr,
+                                    {{"hair", "curly"}, {"eyes", "almond"}});
   for (const auto& c : choices) {
     if (c.organ_class == "hair") {
       EXPECT_TRUE(c.by_hand && c.variant == "curly");
