@@ -3,7 +3,8 @@
 # rate, with reloads (SIGHUP: one applied live, the next restarting the
 # pipeline, in turn) and consumer churn (an ffmpeg RTP receiver started and
 # stopped; a v4l2loopback reader too when such a device exists). Prints the
-# resident memory every minute and its growth per minute after the warm-up,
+# resident memory every minute (anonymous and file-backed) and its growth
+# per minute after the warm-up, the same measured right after each restart,
 # and the pipeline's late ticks, drops and errors summed over every pipeline
 # run. Figures are printed, not judged (the goal on an idle machine: growth
 # under 50 kB/min after the warm-up, 0 late ticks at 640x480).
@@ -126,12 +127,6 @@ rss_split() {
     "/proc/$daemon/smaps_rollup" 2>/dev/null || printf "0 0"
   printf " %d" "$(wc -l <"/proc/$daemon/maps" 2>/dev/null || echo 0)"
 }
-# Per-mapping resident kB ("start-end name kB"), to name what grew.
-smaps_snapshot() {
-  awk '/^[0-9a-f]+-[0-9a-f]+ / {m = $1 " " ($6 == "" ? "[anon]" : $6)} /^Rss:/ {print m, $2}' \
-    "/proc/$daemon/smaps" 2>/dev/null >"$1" || true
-}
-
 # One sample a second: "seconds rss_kb".
 : >"$work/rss"
 reloads=0
@@ -181,11 +176,9 @@ while sleep 1; do
     echo "soak: minute $minute: rss $rss kB${previous_rss:+, $((rss - previous_rss)) kB in the minute}" \
       "(anonymous $anon kB, file-backed $file kB, $maps mappings)"
     previous_rss=$rss
-    [ "$((minute * 60))" -ge "$warmup_s" ] && [ ! -f "$work/smaps.warm" ] && smaps_snapshot "$work/smaps.warm"
   fi
 done
 
-smaps_snapshot "$work/smaps.end"
 kill -TERM "$daemon"
 wait "$daemon" || { echo "soak: the daemon exited with $?" >&2; tail -5 "$work/daemon.log" >&2; }
 
@@ -230,15 +223,29 @@ awk -v warmup="$warmup_s" '
     for (t = tmax - 59; t <= tmax; t++) if (t in last) { l += last[t]; ln++ }
     printf "soak: rss after %d s of warm-up: %.0f kB (first minute) -> %.0f kB (last minute), growth %.1f kB/min (fit over %d s)\n", warmup, f / fn, l / ln, slope * 60, n
   }' "$work/rss"
-# Which mappings grew from the end of the warm-up to the end (by name).
-if [ -s "$work/smaps.warm" ] && [ -s "$work/smaps.end" ]; then
-  awk 'FNR == NR {w[$2] += $3; next} {e[$2] += $3}
-    END {for (k in e) if (e[k] - w[k] >= 64 || w[k] - e[k] >= 64) printf "soak: grew after the warm-up: %+d kB in %s\n", e[k] - w[k], k
-         for (k in w) if (!(k in e) && w[k] >= 64) printf "soak: grew after the warm-up: %+d kB in %s (gone)\n", -w[k], k}' \
-    "$work/smaps.warm" "$work/smaps.end" | sort -t: -k2 -rn | head -12
-fi
 # The heap after each restart (the daemon's own account, glibc's mallinfo2).
 grep -o "memory after the restart: .*" "$work/daemon.log" | sed 's/^/soak: /' || true
+# The same point of every run (right after its restart, malloc_trim done):
+# growth there is growth, not a run's passing allocations caught mid-way.
+awk -v warmup="$warmup_s" '
+  /memory after the restart/ && match($0, /resident [0-9]+ kB anonymous, [0-9]+ kB file-backed/) {
+    split($2, hms, ":"); t = hms[1] * 3600 + hms[2] * 60 + hms[3]
+    if (t0 == "") t0 = t
+    t -= t0
+    if (t < 0) t += 86400
+    split(substr($0, RSTART, RLENGTH), w, " ")
+    if (t < warmup) next
+    n++; sx += t; sxx += t * t
+    a = w[2]; f = w[5]
+    sa += a; sxa += t * a; sf += f; sxf += t * f
+    if (n == 1) { a1 = a; f1 = f }
+    an = a; fn = f
+  }
+  END {
+    if (n < 3) { print "soak: too few restarts after the warm-up to fit"; exit }
+    d = n * sxx - sx * sx
+    printf "soak: resident after each of %d restarts past the warm-up: anonymous %d -> %d kB (fit %.1f kB/min), file-backed %d -> %d kB (fit %.1f kB/min)\n", n, a1, an, (n * sxa - sx * sa) / d * 60, f1, fn, (n * sxf - sx * sf) / d * 60
+  }' "$work/daemon.log"
 # What the daemon warned about, once each (timestamps cut).
 grep -E " (warn|warning|error|critical): " "$work/daemon.log" | cut -d' ' -f3- | sort | uniq -c |
   sort -rn | head -5 | sed 's/^/soak: log: /' || true

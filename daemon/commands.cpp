@@ -122,6 +122,20 @@ std::optional<std::string> check_output_flags(const std::vector<std::string>& ou
   return std::nullopt;
 }
 
+// This process's resident anonymous and file-backed kB (/proc/self/status
+// RssAnon, RssFile; 0 where the kernel does not say): the soak compares
+// them after each restart, at the same point of every run, so a restart's
+// passing allocations do not look like growth.
+std::pair<long, long> resident_kb() {
+  std::ifstream in("/proc/self/status");
+  long anon = 0, file = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.starts_with("RssAnon:")) anon = std::atol(line.c_str() + 8);
+    if (line.starts_with("RssFile:")) file = std::atol(line.c_str() + 8);
+  }
+  return {anon, file};
+}
+
 }  // namespace
 
 std::unique_ptr<tracker::FaceTracker> create_tracker_or_report(const Config& config) {
@@ -149,6 +163,26 @@ Result<cv::Mat> read_image(const std::string& path, int imread_flags) {
   }
   if (image.empty()) return Error{path + ": not an image (no decoder recognises its contents)"};
   return image;
+}
+
+void label_sheet(cv::Mat& sheet, int cell_width_px, int cell_height_px) {
+  const std::vector<avatar::SheetCell> cells = avatar::sheet_cells();
+  const double scale = std::max(0.3, cell_height_px / 420.0);
+  const int thin = std::max(1, static_cast<int>(std::lround(2 * scale)));
+  const cv::Scalar light =
+      sheet.channels() == 4 ? cv::Scalar(255, 255, 255, 255) : cv::Scalar(255, 255, 255);
+  const cv::Scalar dark =
+      sheet.channels() == 4 ? cv::Scalar(30, 30, 30, 255) : cv::Scalar(30, 30, 30);
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    const int x0 = static_cast<int>(k % avatar::kSheetColumns) * cell_width_px;
+    const int y0 = static_cast<int>(k / avatar::kSheetColumns) * cell_height_px;
+    if (y0 + cell_height_px > sheet.rows || x0 + cell_width_px > sheet.cols) break;
+    const cv::Point at(x0 + 4 * thin, y0 + cell_height_px - 4 * thin);
+    cv::putText(sheet, cells[k].label, at, cv::FONT_HERSHEY_SIMPLEX, scale, dark, 3 * thin,
+                cv::LINE_AA);
+    cv::putText(sheet, cells[k].label, at, cv::FONT_HERSHEY_SIMPLEX, scale, light, thin,
+                cv::LINE_AA);
+  }
 }
 
 Result<cv::Mat> read_gray_image(const std::string& path) {
@@ -425,8 +459,11 @@ int run_daemon(const RunArgs& args) {
     // 40 s: +2044 kB/min; without restarts it stays flat).
     malloc_trim(0);
     const struct mallinfo2 heap = mallinfo2();
-    spdlog::info("memory after the restart: {} kB in use, {} kB free in the heap, {} kB mapped",
-                 heap.uordblks / 1024, heap.fordblks / 1024, heap.hblkhd / 1024);
+    const auto [anon_kb, file_kb] = resident_kb();
+    spdlog::info(
+        "memory after the restart: {} kB in use, {} kB free in the heap, {} kB mapped; resident {} "
+        "kB anonymous, {} kB file-backed",
+        heap.uordblks / 1024, heap.fordblks / 1024, heap.hblkhd / 1024, anon_kb, file_kb);
     // Not plain false: a SIGTERM between the check above and here would be
     // lost. (The handler sets quit first, then stop.)
     control.stop = quit.load();
@@ -571,7 +608,9 @@ int run_render(const RenderArgs& args) {
       print_error(sheet.error().message);
       return kExitFailure;
     }
-    const auto& image = sheet.value();
+    auto& image = sheet.value();
+    cv::Mat rgba(image.height_px, image.width_px, CV_8UC4, image.rgba.data());
+    label_sheet(rgba, settings.width_px, settings.height_px);
     return write_png(args.sheet_path, image.rgba.data(), image.width_px, image.height_px,
                      static_cast<std::size_t>(image.width_px) * 4);
   }

@@ -190,8 +190,9 @@ Status write_sheet(const std::string& path, const std::string& rig_path, const c
   cell.rig_path = rig_path;
   auto sheet = avatar::render_sheet(cell);
   if (!sheet.ok()) return sheet.error();
-  const avatar::SheetImage& s = sheet.value();
-  cv::Mat rgba(s.height_px, s.width_px, CV_8UC4, const_cast<std::uint8_t*>(s.rgba.data()));
+  avatar::SheetImage& s = sheet.value();
+  cv::Mat rgba(s.height_px, s.width_px, CV_8UC4, s.rgba.data());
+  label_sheet(rgba, cell.width_px, cell.height_px);
   cv::Mat bgr;
   cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
   cv::Mat left;
@@ -334,7 +335,7 @@ int run_eval_portrait(const EvalPortraitArgs& args) {
       "measure 1 (same person, same portrait: per class the same variant in >= 90%% of the "
       "moments;\n"
       "           skin and hair within CIEDE2000 5 of their median)\n");
-  double worst_agreement = 1;
+  double worst_agreement = 1, worst_image_agreement = 1;
   int clips_measured = 0, colour_total = 0, colour_within = 0;
   for (const std::string& clip : clips) {
     auto tracker = create_tracker_or_report(*config);
@@ -366,10 +367,10 @@ int run_eval_portrait(const EvalPortraitArgs& args) {
       for (const auto& [v, n] : votes)
         if (n > top) top = n, mode = v;
       const double agreement = static_cast<double>(top) / static_cast<double>(made.size());
-      if (library->classes[k].organ) worst_agreement = std::min(worst_agreement, agreement);
-      if (library->classes[k].organ)
-        std::printf("; %s %s %.0f%%", library->classes[k].name.c_str(), mode.c_str(),
-                    100 * agreement);
+      double& worst = library->classes[k].organ ? worst_agreement : worst_image_agreement;
+      worst = std::min(worst, agreement);
+      std::printf("; %s %s %.0f%%", library->classes[k].name.c_str(), mode.c_str(),
+                  100 * agreement);
     }
     for (const char* key : {"skin", "hair"}) {
       std::vector<portrait::Lab> labs;
@@ -402,9 +403,10 @@ int run_eval_portrait(const EvalPortraitArgs& args) {
     std::printf("\n");
   }
   std::printf(
-      "  worst landmark-class agreement over %d clips: %.0f%% (goal >= 90%%); colours within 5: %d "
-      "of %d\n",
-      clips_measured, 100 * worst_agreement, colour_within, colour_total);
+      "  worst agreement over %d clips: landmark classes %.0f%%, hair/beard/glasses %.0f%% (goal "
+      ">= 90%%); colours within 5: %d of %d\n",
+      clips_measured, 100 * worst_agreement, 100 * worst_image_agreement, colour_within,
+      colour_total);
 
   // Measure 5: the cost of one portrait from a photo once the models are
   // loaded (finding the face, matching, sampling, composing, checking the

@@ -278,10 +278,14 @@ def arc(rx, ry, cy, a0_deg, a1_deg, n=45, wave=0.0, waves=0, bumps=0, bump=0.0):
 
 
 def back(outline):
+    # On the face's surface, not rigid: a rigid part anchored behind the head
+    # swings the other way when it pitches and showed as a second outline
+    # above the fringe at yaw 30 with pitch. Turned, it shows a little more
+    # on the back of the head's side.
     return {"name": "hair_back", "layer": "hair back", "shape": {"polygon": pts(outline)}, "anchor": [0, 0, -0.8],
-            "fill": "$hair", "stroke": {"colour": "$hair_ink", "width": STROKE},
-            "views": [{"yaw": 30, "offset": [-0.14, 0], "scale": [0.94, 1]},
-                      {"yaw": -30, "offset": [0.14, 0], "scale": [0.94, 1]}]}
+            "attach": "surface", "fill": "$hair", "stroke": {"colour": "$hair_ink", "width": STROKE},
+            "views": [{"yaw": 30, "offset": [0.12, 0], "scale": [0.96, 1]},
+                      {"yaw": -30, "offset": [-0.12, 0], "scale": [0.96, 1]}]}
 
 
 def front(upper, lower):

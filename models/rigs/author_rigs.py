@@ -154,10 +154,13 @@ def kid():
         {"name": "shoulders", "layer": "body", "shape": band(sh_up, sh_low), "anchor": [0, 0, -2.9],
          "attach": "body", "fill": {"linear": {"from": [0, -1.2], "to": [0, -1.9], "colours": [shirt, "#e8902c"]}},
          "stroke": {"colour": ink, "width": STROKE}, "blendshapes": breathe(0.04)},
+        # On the face's surface: rigid and anchored behind the head, it swung
+        # the other way when the head pitched (a second outline above the
+        # fringe at yaw 30 with pitch).
         {"name": "hair_back", "layer": "hair back", "shape": {"polygon": pts(hair_back)}, "anchor": [0, 0, -0.8],
-         "fill": hair, "stroke": {"colour": hair_ink, "width": STROKE},
-         "views": [{"yaw": 30, "offset": [-0.14, 0], "scale": [0.94, 1]},
-                   {"yaw": -30, "offset": [0.14, 0], "scale": [0.94, 1]}]},
+         "attach": "surface", "fill": hair, "stroke": {"colour": hair_ink, "width": STROKE},
+         "views": [{"yaw": 30, "offset": [0.12, 0], "scale": [0.96, 1]},
+                   {"yaw": -30, "offset": [-0.12, 0], "scale": [0.96, 1]}]},
     ] + ear_left + mirror(ear_left) + [
         {"name": "face", "layer": "face", "shape": {"polygon": pts(face)}, "anchor": [0, 0, 0], "attach": "surface",
          "fill": skin, "stroke": {"colour": ink, "width": STROKE}},
@@ -255,7 +258,10 @@ def cat():
         whiskers_left.append({"name": "whisker_%d_left" % k, "shape": {"polygon": pts(
             [(0, 0), (-0.3, y * 0.3 + tilt * 0.5 + 0.012), (-0.62, y + tilt)])},
             "anchor": [-0.34, -0.36, 0.82], "fill": "none", "stroke": {"colour": ink, "width": 0.014, "closed": False},
-            "blendshapes": [{"param": "smile", "keys": [{"at": 1, "rotate_deg": -5}]}]})
+            "blendshapes": [{"param": "smile", "keys": [{"at": 1, "rotate_deg": -5}]}],
+            # The far side's whiskers foreshortened: drawn full length they
+            # crossed the cheek's outline at yaw 30.
+            "views": [{"yaw": 30, "scale": [0.55, 1]}]})
     brow_left = {"name": "brow_left", "shape": {"path": {"start": [-0.12, 0.0], "curves": [
         [-0.06, 0.1, 0.06, 0.1, 0.13, 0.01], [0.06, 0.035, -0.06, 0.035, -0.12, 0.0]]}},
         "anchor": [-0.4, 0.34, 0.8], "decal": True, "fill": fur_dark,

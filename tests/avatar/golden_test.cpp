@@ -1,8 +1,9 @@
 // Golden images of both shipped rigs at a grid of poses and expressions.
 //
 // Regenerate (after an intended change, then look at the PNGs):
-//   TOONFACE_UPDATE_GOLDEN=1 build/tests/test_avatar --gtest_filter='Golden*'
-// which rewrites tests/avatar/golden/*.png.
+//   TOONFACE_UPDATE_GOLDEN=1 build/tests/test_avatar --gtest_filter='*Golden*'
+// which rewrites tests/avatar/golden/*.png (the portraits' rigs first, after
+// an organ library change: bash tests/avatar/golden/portraits.sh).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -80,16 +81,15 @@ int differing_pixels(const cv::Mat& a, const cv::Mat& b) {
   return cv::countNonZero(worst > kChannelTolerance);
 }
 
-class Golden : public ::testing::TestWithParam<std::string> {};
-INSTANTIATE_TEST_SUITE_P(Shipped, Golden, ::testing::Values("kid", "cat"));
-
-TEST_P(Golden, MatchesTheStoredImages) {
+// Renders `rig` at every golden pose and compares with (or, with
+// TOONFACE_UPDATE_GOLDEN set, rewrites) tests/avatar/golden/NAME_POSE.png.
+void check_goldens(const std::string& name, Rig rig) {
   const bool update = std::getenv("TOONFACE_UPDATE_GOLDEN") != nullptr;
-  auto renderer = make_renderer(shipped_rig(GetParam()), kWidth, kHeight);
+  auto renderer = make_renderer(std::move(rig), kWidth, kHeight);
   ASSERT_TRUE(renderer);
   for (const GoldenPose& pose : golden_poses()) {
     const cv::Mat img = render_mat(*renderer, pose.params);
-    const std::string path = golden_path(GetParam(), pose.name);
+    const std::string path = golden_path(name, pose.name);
     if (update) {
       write_png(path, img);
       // Not a pass: a run with the variable left set would check nothing.
@@ -102,8 +102,30 @@ TEST_P(Golden, MatchesTheStoredImages) {
     ASSERT_EQ(golden.size(), img.size()) << path;
     const int differing = differing_pixels(img, golden);
     EXPECT_LE(differing, kMaxDiffering) << path << ": " << differing << " pixels differ";
-    if (differing > kMaxDiffering) write_png("/tmp/" + GetParam() + "_" + pose.name + ".png", img);
+    if (differing > kMaxDiffering) write_png("/tmp/" + name + "_" + pose.name + ".png", img);
   }
+}
+
+class Golden : public ::testing::TestWithParam<std::string> {};
+INSTANTIATE_TEST_SUITE_P(Shipped, Golden, ::testing::Values("kid", "cat"));
+
+TEST_P(Golden, MatchesTheStoredImages) {
+  check_goldens(GetParam(), shipped_rig(GetParam()));
+}
+
+// Portraits of three different faces (issue 16, measure 4): composed from
+// the organ library with every organ and colour set by hand, so they do
+// not depend on the photo they were made from (tests/avatar/golden/
+// portraits.sh makes them), blink, smile, talk and turn as the kid does.
+class PortraitGolden : public ::testing::TestWithParam<std::string> {};
+INSTANTIATE_TEST_SUITE_P(Composed, PortraitGolden,
+                         ::testing::Values("portrait_bob", "portrait_beard", "portrait_glasses"));
+
+TEST_P(PortraitGolden, MatchesTheStoredImages) {
+  auto rig =
+      load_rig(std::string(TOONFACE_SOURCE_DIR) + "/tests/avatar/golden/" + GetParam() + ".json");
+  ASSERT_TRUE(rig.ok()) << rig.error().message;
+  check_goldens(GetParam(), std::move(rig).value());
 }
 
 // The tolerance is tight enough: moving one part by one pixel fails (in a
