@@ -36,7 +36,10 @@ std::optional<std::vector<Point>> outline_of(const json& shape, std::string& why
     why = "a shape of exactly one kind";
     return std::nullopt;
   }
-  const auto& [kind, s] = *shape.items().begin();
+  // (Not items(): its proxy values are temporaries, and a reference to
+  // their key outlives them.)
+  const std::string kind = shape.begin().key();
+  const json& s = shape.begin().value();
   std::vector<Point> out;
   if (kind == "polygon") {
     auto p = points_of(s);
