@@ -793,11 +793,7 @@ test_face() {
   }
   play "$(awk 'NR == 1 {print $2}' "$poses")"
   local track_log=/tmp/face-track.jsonl
-  # min_face_px 100 (the faces here are about 160 px): between poses the
-  # grey frame has the detector search every face size down to the default
-  # 40 px, which scans the frame at 2x and took 40-50 s under TCG before the
-  # next pose could be acquired; from 100 px down the search is two passes.
-  tf_input_size=720x480 tf_extra_toml=$'[avatar]\ncalibrate_s = 0.0\n[tracker]\nmin_face_px = 100' \
+  tf_input_size=720x480 tf_extra_toml=$'[avatar]\ncalibrate_s = 0.0' \
     tf_run_args="--track-log $track_log" start_toonface face "v4l2:$cap" 640x480 yuyv "$excl" || {
     fail face "toonface did not start"
     kill "$feeder" 2>/dev/null
