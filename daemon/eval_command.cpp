@@ -22,6 +22,7 @@
 #include <sstream>
 #include <thread>
 
+#include "common/stats.hpp"
 #include "daemon/assemble.hpp"
 #include "daemon/clip_frames.hpp"
 #include "daemon/commands.hpp"
@@ -55,16 +56,6 @@ void fail(const std::string& message) {
   print_error(message);
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
-}
 double mean(const std::vector<double>& v) {
   return v.empty() ? NAN : std::accumulate(v.begin(), v.end(), 0.0) / v.size();
 }

@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "common/stats.hpp"
 #include "daemon/assemble.hpp"
 #include "daemon/clip_frames.hpp"
 #include "daemon/commands.hpp"
@@ -29,12 +30,6 @@ using tracker::kEmotionNames;
 int fail(const std::string& message) {
   print_error(message);
   return kExitFailure;
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
 }
 
 struct StageCosts {

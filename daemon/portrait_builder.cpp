@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <mutex>
 
 #include "common/file_write.hpp"
 #include "portrait/portrait.hpp"
@@ -34,28 +35,56 @@ std::string kept_portrait_file(const Config& config) {
   return file ? file->string() : std::string{};
 }
 
-Result<std::unique_ptr<PortraitBuilder>> PortraitBuilder::create(const PortraitConfig& config,
-                                                                 const std::string& origin,
-                                                                 std::string keep_file,
-                                                                 Deliver deliver) {
+Result<std::shared_ptr<const PortraitModels>> shared_portrait_models(const PortraitConfig& config) {
+  // What a file was when loaded: a changed file is loaded again.
+  struct Stamp {
+    std::string path;
+    std::uintmax_t size = 0;
+    fs::file_time_type modified;
+    bool operator==(const Stamp&) const = default;
+  };
+  const auto stamp = [](const std::string& path) {
+    std::error_code ec;
+    Stamp s{path, fs::file_size(path, ec), {}};
+    s.modified = fs::last_write_time(path, ec);
+    return s;
+  };
+  static std::mutex mutex;
+  static std::pair<Stamp, Stamp> loaded_from;
+  static std::shared_ptr<const PortraitModels> loaded;
+  const std::pair<Stamp, Stamp> now{stamp(config.library_path), stamp(config.stats_path)};
+  std::lock_guard lock(mutex);
+  if (loaded && loaded_from == now) return loaded;
   auto library = portrait::load_organ_library(config.library_path);
   if (!library.ok()) return library.error();
   auto stats = portrait::load_face_stats(config.stats_path);
   if (!stats.ok()) return stats.error();
-  if (auto s = portrait::check_overrides(*library, config.organs); !s.ok())
-    return Error{origin + ": avatar.portrait: " + s.error().message};
-  if (auto s = portrait::check_colours(*library, config.colours); !s.ok())
-    return Error{origin + ": avatar.portrait: " + s.error().message};
-  return std::unique_ptr<PortraitBuilder>(
-      new PortraitBuilder(config, std::move(library).value(), std::move(stats).value(),
-                          std::move(keep_file), std::move(deliver)));
+  loaded = std::make_shared<const PortraitModels>(
+      PortraitModels{std::move(library).value(), std::move(stats).value()});
+  loaded_from = now;
+  return loaded;
 }
 
-PortraitBuilder::PortraitBuilder(const PortraitConfig& config, portrait::OrganLibrary library,
-                                 portrait::FaceStats stats, std::string keep_file, Deliver deliver)
+Result<std::unique_ptr<PortraitBuilder>> PortraitBuilder::create(const PortraitConfig& config,
+                                                                 const std::string& origin,
+                                                                 std::string keep_file,
+                                                                 Deliver deliver) {
+  auto models = shared_portrait_models(config);
+  if (!models.ok()) return models.error();
+  const portrait::OrganLibrary& library = models.value()->library;
+  if (auto s = portrait::check_overrides(library, config.organs); !s.ok())
+    return Error{origin + ": avatar.portrait: " + s.error().message};
+  if (auto s = portrait::check_colours(library, config.colours); !s.ok())
+    return Error{origin + ": avatar.portrait: " + s.error().message};
+  return std::unique_ptr<PortraitBuilder>(new PortraitBuilder(
+      config, std::move(models).value(), std::move(keep_file), std::move(deliver)));
+}
+
+PortraitBuilder::PortraitBuilder(const PortraitConfig& config,
+                                 std::shared_ptr<const PortraitModels> models,
+                                 std::string keep_file, Deliver deliver)
     : config_(config),
-      library_(std::move(library)),
-      stats_(std::move(stats)),
+      models_(std::move(models)),
       keep_file_(std::move(keep_file)),
       deliver_(std::move(deliver)) {}
 
@@ -96,8 +125,8 @@ void PortraitBuilder::build(portrait::FramePicker::Picked picked, std::size_t us
   // shown stays (a rebuild tries again).
   try {
     const portrait::Portrait made =
-        portrait::make_portrait(library_, stats_, picked.shape, picked.bgr, picked.colour_face,
-                                config_.organs, config_.colours, "portrait");
+        portrait::make_portrait(models_->library, models_->stats, picked.shape, picked.bgr,
+                                picked.colour_face, config_.organs, config_.colours, "portrait");
     const std::string text = made.rig.dump(1) + "\n";
     auto rig = avatar::parse_rig(text, "the built portrait");
     if (!rig.ok()) {

@@ -42,12 +42,27 @@ std::optional<std::filesystem::path> portrait_state_file();
 // with rig = "portrait" and [avatar.portrait] keep; else empty.
 std::string kept_portrait_file(const Config& config);
 
+// The organ library and face statistics a builder matches with: immutable
+// once loaded, shared by every builder made from the same files.
+struct PortraitModels {
+  portrait::OrganLibrary library;
+  portrait::FaceStats stats;
+};
+
+// The models of `config`'s files, loaded once per process while the files
+// stay as they were (same size and modification time): the daemon makes a
+// builder at start, at every pipeline restart and to check every reload, and
+// loading draws and measures the library's variants (about 0.7 s). The error
+// names the file. Any thread.
+Result<std::shared_ptr<const PortraitModels>> shared_portrait_models(const PortraitConfig& config);
+
 class PortraitBuilder {
  public:
   // Called on the builder's worker thread with each portrait built.
   using Deliver = std::function<void(avatar::Rig)>;
 
-  // Loads the organ library and the face statistics and checks the
+  // Takes the organ library and the face statistics (shared_portrait_models)
+  // and checks the
   // config's organ and colour choices against them: the error names the
   // file or the config key. `keep_file` (empty: none) is written with every
   // portrait built. Any thread.
@@ -76,13 +91,12 @@ class PortraitBuilder {
 
  private:
   enum class Phase { kCollecting, kBuilding, kDone };
-  PortraitBuilder(const PortraitConfig& config, portrait::OrganLibrary library,
-                  portrait::FaceStats stats, std::string keep_file, Deliver deliver);
+  PortraitBuilder(const PortraitConfig& config, std::shared_ptr<const PortraitModels> models,
+                  std::string keep_file, Deliver deliver);
   void build(portrait::FramePicker::Picked picked, std::size_t usable);
 
   const PortraitConfig config_;
-  const portrait::OrganLibrary library_;
-  const portrait::FaceStats stats_;
+  const std::shared_ptr<const PortraitModels> models_;
   const std::string keep_file_;
   const Deliver deliver_;
   // Track thread only.

@@ -13,6 +13,7 @@
 #include "avatar/rig.hpp"
 #include "avatar/sheet.hpp"
 #include "common/file_write.hpp"
+#include "common/stats.hpp"
 #include "daemon/command_support.hpp"
 #include "daemon/commands.hpp"
 #include "daemon/config.hpp"
@@ -336,7 +337,13 @@ int run_eval_portrait(const EvalPortraitArgs& args) {
       "moments;\n"
       "           skin and hair within CIEDE2000 5 of their median)\n");
   double worst_agreement = 1, worst_image_agreement = 1;
-  int clips_measured = 0, colour_total = 0, colour_within = 0;
+  int clips_measured = 0, colour_total = 0, colour_within = 0, cells = 0, cells_agreeing = 0;
+  // What limits the agreement: per class and descriptor, the spread of one
+  // person's z over their moments (pooled over the clips; the real faces'
+  // spread is 1), and how far the nearest variant leads the second.
+  std::vector<std::vector<double>> within_ss(library->classes.size());
+  std::vector<int> within_dof(library->classes.size(), 0);
+  std::vector<std::vector<double>> leads(library->classes.size());
   for (const std::string& clip : clips) {
     auto tracker = create_tracker_or_report(*config);
     if (!tracker) return kExitFailure;
@@ -360,6 +367,31 @@ int run_eval_portrait(const EvalPortraitArgs& args) {
     }
     ++clips_measured;
     for (std::size_t k = 0; k < library->classes.size(); ++k) {
+      std::vector<double> mean, ss;
+      int n = 0;
+      for (const auto& p : made) {
+        const std::vector<double>& z = p.choices[k].z;
+        if (z.empty()) continue;
+        if (mean.empty()) mean.assign(z.size(), 0.0), ss.assign(z.size(), 0.0);
+        ++n;
+        for (std::size_t i = 0; i < z.size(); ++i) {  // Welford's running variance
+          const double v = std::isfinite(z[i]) ? z[i] : 0.0;
+          const double d = v - mean[i];
+          mean[i] += d / n;
+          ss[i] += d * (v - mean[i]);
+        }
+        std::vector<double> d;
+        for (const auto& [name, distance] : p.choices[k].distances) d.push_back(distance);
+        if (d.size() >= 2) {
+          std::partial_sort(d.begin(), d.begin() + 2, d.end());
+          leads[k].push_back(d[1] - d[0]);
+        }
+      }
+      if (n >= 2) {
+        if (within_ss[k].empty()) within_ss[k].assign(ss.size(), 0.0);
+        for (std::size_t i = 0; i < ss.size(); ++i) within_ss[k][i] += ss[i];
+        within_dof[k] += n - 1;
+      }
       std::map<std::string, int> votes;
       for (const auto& p : made) ++votes[p.choices[k].variant];
       int top = 0;
@@ -367,6 +399,8 @@ int run_eval_portrait(const EvalPortraitArgs& args) {
       for (const auto& [v, n] : votes)
         if (n > top) top = n, mode = v;
       const double agreement = static_cast<double>(top) / static_cast<double>(made.size());
+      ++cells;
+      cells_agreeing += agreement >= 0.9;
       double& worst = library->classes[k].organ ? worst_agreement : worst_image_agreement;
       worst = std::min(worst, agreement);
       std::printf("; %s %s %.0f%%", library->classes[k].name.c_str(), mode.c_str(),
@@ -381,10 +415,6 @@ int run_eval_portrait(const EvalPortraitArgs& args) {
         std::printf("; %s not sampled", key);
         continue;
       }
-      auto median = [](std::vector<double> v) {
-        std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-        return v[v.size() / 2];
-      };
       std::vector<double> l, a, b;
       for (const auto& x : labs) l.push_back(x.l), a.push_back(x.a), b.push_back(x.b);
       const portrait::Lab mid{median(l), median(a), median(b)};
@@ -404,9 +434,23 @@ int run_eval_portrait(const EvalPortraitArgs& args) {
   }
   std::printf(
       "  worst agreement over %d clips: landmark classes %.0f%%, hair/beard/glasses %.0f%% (goal "
-      ">= 90%%); colours within 5: %d of %d\n",
-      clips_measured, 100 * worst_agreement, 100 * worst_image_agreement, colour_within,
-      colour_total);
+      ">= 90%%), %d of %d classes x clips at >= 90%%; colours within 5: %d of %d\n",
+      clips_measured, 100 * worst_agreement, 100 * worst_image_agreement, cells_agreeing, cells,
+      colour_within, colour_total);
+  std::printf(
+      "  one person's spread over their moments (z; real faces 1) and the nearest variant's "
+      "median lead over the second (z):\n");
+  for (std::size_t k = 0; k < library->classes.size(); ++k) {
+    const portrait::OrganClass& oc = library->classes[k];
+    if (within_dof[k] == 0) continue;
+    const auto names =
+        oc.organ ? portrait::descriptor_names(*oc.organ) : portrait::image_feature_names(*oc.image);
+    std::printf("    %-8s lead %.2f;", oc.name.c_str(), median(leads[k]));
+    for (std::size_t i = 0; i < within_ss[k].size() && i < names.size(); ++i)
+      std::printf(" %.*s %.2f", static_cast<int>(names[i].size()), names[i].data(),
+                  std::sqrt(within_ss[k][i] / within_dof[k]));
+    std::printf("\n");
+  }
 
   // Measure 5: the cost of one portrait from a photo once the models are
   // loaded (finding the face, matching, sampling, composing, checking the
@@ -442,9 +486,8 @@ int run_eval_portrait(const EvalPortraitArgs& args) {
   if (!ms.empty())
     std::printf(
         "measure 5 (cost of one portrait from a photo, models loaded; goal <= 300 ms): median %.0f "
-        "ms, "
-        "p90 %.0f ms, max %.0f ms over %zu AFW photos\n",
-        ms[ms.size() / 2], ms[ms.size() * 9 / 10], ms.back(), ms.size());
+        "ms, p90 %.0f ms, max %.0f ms over %zu AFW photos\n",
+        median(ms), percentile(ms, 0.9), ms.back(), ms.size());
   return kExitOk;
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/check.hpp"
+#include "common/stats.hpp"
 
 namespace toonface::portrait {
 namespace {
@@ -89,13 +90,6 @@ Pixels pixels_under(const cv::Mat& bgr, const cv::Mat& mask, const std::array<do
     }
   }
   return out;
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
 }
 
 SampledColour median_colour(const std::vector<Lab>& lab) {

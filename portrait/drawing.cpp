@@ -224,19 +224,38 @@ Status draw_parts(cv::Mat& canvas, const DrawingFrame& frame, const json& parts,
   };
   std::stable_sort(placed.begin(), placed.end(),
                    [&](const Placed& a, const Placed& b) { return rank(a.layer) < rank(b.layer); });
-  for (const Placed& p : placed) {
+  // 1/16 px: fillPoly's sub-pixel shift, so small parts keep their shape.
+  auto to_px = [&](const std::vector<Point>& outline) {
     std::vector<cv::Point> px;
-    // 1/16 px: fillPoly's sub-pixel shift, so small parts keep their shape.
-    for (const Point& q : p.outline) {
+    for (const Point& q : outline) {
       const cv::Point2d d = frame.to_px(q);
       px.emplace_back(static_cast<int>(std::lround(d.x * 16)),
                       static_cast<int>(std::lround(d.y * 16)));
     }
+    return px;
+  };
+  for (const Placed& p : placed) {
+    const std::vector<cv::Point> px = to_px(p.outline);
+    // A clipped part (a beard cut to the face) is drawn only inside its
+    // target's outline, as the renderer cuts it.
+    cv::Mat clip;
+    if (const json& c = p.part->value("clip", json()); c.is_string()) {
+      const auto target = by_name.find(c.get<std::string>());
+      if (target == by_name.end())
+        return Error{"part '" + p.part->value("name", "") + "': clip names no part drawn here"};
+      clip = cv::Mat::zeros(canvas.size(), CV_8UC1);
+      cv::fillPoly(clip, std::vector<std::vector<cv::Point>>{to_px(target->second.outline)},
+                   cv::Scalar(255), cv::LINE_8, 4);
+    }
+    auto cut = [&](cv::Mat& mask) {
+      if (!clip.empty()) cv::bitwise_and(mask, clip, mask);
+    };
     const double opacity = opacity_of(*p.part);
     cv::Mat mask = cv::Mat::zeros(canvas.size(), CV_8UC1);
     cv::Mat layer(canvas.size(), CV_8UC3);
     if (const auto fill = colour_of(p.part->value("fill", json("none")), palette)) {
       cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{px}, cv::Scalar(255), cv::LINE_8, 4);
+      cut(mask);
       layer.setTo(*fill);
       blend(canvas, layer, mask, opacity);
     }
@@ -249,6 +268,7 @@ Status draw_parts(cv::Mat& canvas, const DrawingFrame& frame, const json& parts,
         cv::polylines(mask, std::vector<std::vector<cv::Point>>{px}, stroke.value("closed", false),
                       cv::Scalar(255), std::max(1, static_cast<int>(std::lround(width_px))),
                       cv::LINE_8, 4);
+        cut(mask);
         layer.setTo(*ink);
         blend(canvas, layer, mask, opacity);
       }

@@ -6,7 +6,7 @@
 // features as a photo (portrait/image_features.hpp), so a drawing and a face
 // are compared on one definition, as the landmark classes are. It is not
 // the renderer (avatar/ draws the rig live; portrait/ does not depend on
-// it): no blendshapes, views, clips or anti-aliasing, which the measures do
+// it): no blendshapes, views or anti-aliasing, which the measures do
 // not need.
 #pragma once
 
@@ -39,7 +39,8 @@ struct DrawingFrame {
 // Colours: "#rrggbb", "$key" from `palette`, a linear gradient as the mean
 // of its two colours; opacity as at rest. Shapes: polygon, ellipse, band,
 // path (an eyelid or a mouth is skipped: no library variant measured here
-// has one). Errors name the part and what it lacks. Any thread.
+// has one); a "clip" cuts the part to its target's outline. Errors name
+// the part and what it lacks. Any thread.
 Status draw_parts(cv::Mat& canvas, const DrawingFrame& frame, const nlohmann::json& parts,
                   const std::vector<std::string>& layers,
                   const std::map<std::string, std::string>& palette);

@@ -6,6 +6,31 @@
 #include "common/check.hpp"
 
 namespace toonface::portrait {
+namespace {
+
+// The variant nearest to `z`, every variant's distance into `choice`;
+// `z_of(variant)` is a variant's place in the same space. A coordinate the
+// face left unknown (NaN) is left out. Returns whether one was chosen.
+template <typename ZOf>
+bool choose_nearest(const OrganClass& oc, const std::vector<double>& z, ZOf z_of,
+                    OrganChoice& choice) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Variant& v : oc.variants) {
+    const std::vector<double> zv = z_of(v);
+    double d2 = 0;
+    for (std::size_t i = 0; i < z.size(); ++i)
+      if (std::isfinite(z[i])) d2 += (z[i] - zv[i]) * (z[i] - zv[i]);
+    const double d = std::sqrt(d2);
+    choice.distances.emplace_back(v.name, d);
+    if (d < best) {
+      best = d;
+      choice.variant = v.name;
+    }
+  }
+  return !choice.variant.empty();
+}
+
+}  // namespace
 
 Status check_overrides(const OrganLibrary& library, const OrganOverrides& overrides) {
   for (const auto& [organ_class, variant] : overrides) {
@@ -39,51 +64,27 @@ std::vector<OrganChoice> match_organs(const OrganLibrary& library, const FaceSta
       if (auto values = describe(*oc.organ, face)) {
         choice.values = *values;
         choice.z = normalised(stats.of(*oc.organ), *values);
-        double best = std::numeric_limits<double>::infinity();
-        for (const Variant& v : oc.variants) {
-          const std::vector<double> zv = normalised(oc.spread, v.descriptor);
-          double d2 = 0;
-          for (std::size_t i = 0; i < zv.size(); ++i)
-            d2 += (choice.z[i] - zv[i]) * (choice.z[i] - zv[i]);
-          const double d = std::sqrt(d2);
-          choice.distances.emplace_back(v.name, d);
-          if (d < best) {
-            best = d;
-            choice.variant = v.name;
-          }
-        }
-        choice.from_landmarks = !by_hand;
+        const auto z_of = [&](const Variant& v) { return normalised(oc.spread, v.descriptor); };
+        choice.from_landmarks = choose_nearest(oc, choice.z, z_of, choice) && !by_hand;
       }
     } else if (oc.image && features != nullptr) {
       const DescriptorSpread& real = stats.of(*oc.image);
       choice.values = features->of(*oc.image);
-      // Relative to the median real face where the class's default is
-      // "none" (OrganClass::reference), as the variants are to theirs.
-      const bool relative = oc.variants.front().name == "none";
+      // Relative to the median real face where the variants are relative to
+      // the drawing of "none" (OrganClass::relative).
       bool known = false;
       for (std::size_t i = 0; i < choice.values.size(); ++i) {
         const double v = choice.values[i];
-        choice.z.push_back((v - (relative ? real.median[i] : 0.0)) / real.scale[i]);
+        choice.z.push_back((v - (oc.relative ? real.median[i] : 0.0)) / real.scale[i]);
         known = known || std::isfinite(v);
       }
-      if (known) {
-        double best = std::numeric_limits<double>::infinity();
-        for (const Variant& v : oc.variants) {
-          double d2 = 0;
-          for (std::size_t i = 0; i < choice.z.size(); ++i) {
-            if (!std::isfinite(choice.z[i])) continue;
-            const double dz = choice.z[i] - v.descriptor[i] / real.scale[i];
-            d2 += dz * dz;
-          }
-          const double d = std::sqrt(d2);
-          choice.distances.emplace_back(v.name, d);
-          if (d < best) {
-            best = d;
-            choice.variant = v.name;
-          }
-        }
-        choice.from_image = !by_hand;
-      }
+      const auto z_of = [&](const Variant& v) {
+        std::vector<double> zv;
+        for (std::size_t i = 0; i < v.descriptor.size(); ++i)
+          zv.push_back(v.descriptor[i] / real.scale[i]);
+        return zv;
+      };
+      if (known) choice.from_image = choose_nearest(oc, choice.z, z_of, choice) && !by_hand;
     }
     if (by_hand) {
       choice.variant = o->second;

@@ -112,11 +112,11 @@ Status measure_drawings(OrganLibrary& lib, const FacePoints& canonical, const st
       for (double d : v.descriptor)
         if (!std::isfinite(d)) return Error{where + ": its drawing leaves a feature unmeasured"};
     }
-    oc.reference.assign(oc.variants.front().descriptor.size(), 0.0);
-    if (oc.variants.front().name == "none") {
-      oc.reference = oc.variants.front().descriptor;
+    oc.relative = oc.variants.front().name == "none";
+    if (oc.relative) {
+      const std::vector<double> none = oc.variants.front().descriptor;
       for (Variant& v : oc.variants)
-        for (std::size_t i = 0; i < v.descriptor.size(); ++i) v.descriptor[i] -= oc.reference[i];
+        for (std::size_t i = 0; i < v.descriptor.size(); ++i) v.descriptor[i] -= none[i];
     }
   }
   return Status::success();

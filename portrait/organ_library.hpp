@@ -51,8 +51,8 @@ struct OrganClass {
   // features are taken relative to the drawing of "none", as a face's are to
   // the median real face (which has neither): the drawings leave out what a
   // real face has there anyway (the philtrum's shadow, the eyelids' edges).
-  // Hair is measured as it is (the reference is 0).
-  std::vector<double> reference;
+  // Hair is measured as it is.
+  bool relative = false;
   // How the variants' descriptors spread (mean and standard deviation over
   // the class): the cartoon side of the match (portrait/match.hpp).
   DescriptorSpread spread;

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "common/json_file.hpp"
+#include "common/stats.hpp"
 
 namespace toonface::tracker {
 namespace {
@@ -70,13 +71,6 @@ Landmarks mirrored(const Landmarks& l) {
     out.points_px[i] = cv::Point2f(-p.x, p.y);
   }
   return out;
-}
-
-double percentile(std::vector<double> values, double q) {
-  if (values.empty()) return 0;
-  std::sort(values.begin(), values.end());
-  const size_t k = std::min(values.size() - 1, static_cast<size_t>(q * (values.size() - 1) + 0.5));
-  return values[k];
 }
 
 }  // namespace

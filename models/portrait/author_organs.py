@@ -357,19 +357,45 @@ def beards():
     full_up = [(x, -0.2 - 0.25 * (1 - (x / 1.0) ** 2) * 0.5) for x, _ in lower]
     moustache_up = [(0.2 * u, -0.38 + 0.015 * (1 - u * u)) for u in [i / 8 - 1 for i in range(17)]]
     moustache_low = [(0.2 * u, -0.45 + 0.05 * u * u) for u in [i / 8 - 1 for i in range(17)]]
-    stubble = {"name": "stubble", "layer": "beard", "shape": {"polygon": pts(full_up[::-1] + lower)},
-               "anchor": [0, 0, 0.3], "attach": "surface", "fill": "$hair", "opacity": 0.22}
-    full = {"name": "beard", "layer": "beard", "shape": {"polygon": pts(full_up[::-1] + lower)},
-            "anchor": [0, 0, 0.3], "attach": "surface", "fill": "$hair", "stroke": {"colour": "$hair_ink", "width": STROKE}}
-    moustache = {"name": "moustache", "layer": "beard", "shape": band(moustache_up, moustache_low),
-                 "anchor": [0, 0, 0.85], "attach": "surface", "fill": "$hair",
-                 "blendshapes": [{"param": "smile", "keys": [{"at": 1, "translate": [0, 0.02], "scale": [1.08, 1]}]}]}
+    # Every face variant's jaw is inside this outline pushed out: the beards
+    # are cut to the face's own outline ("clip"), so they end at its jaw.
+    beyond = [(1.15 * x, -0.2 + 1.35 * (y + 0.2)) for x, y in lower]
+    # Stubble is translucent, so it is drawn as bands (ladders of quads the
+    # surface warp bends locally): an ear-clipped polygon's long slivers
+    # overlap under the warp and show as darker seams at yaw 30. It keeps to
+    # the jaw and the upper lip, off the cheeks and the mouth.
+    jaw_low = [(x, y) for x, y in lower if y < -0.3]
+    jaw_up = [(x, min(y + 0.2 + 0.12 * x * x, -0.3)) for x, y in jaw_low]
+    jaw_low = [(1.15 * x, -0.2 + 1.35 * (y + 0.2)) for x, y in jaw_low]
+    lip_up = [(0.24 * u, -0.37 + 0.015 * (1 - u * u)) for u in [i / 8 - 1 for i in range(17)]]
+    lip_low = [(0.24 * u, -0.46 + 0.05 * u * u) for u in [i / 8 - 1 for i in range(17)]]
+
+    # The draw order is the anchor's depth after the head's rotation, so a
+    # part hangs from its own height: the full beard at the mouth's (always
+    # behind the mouth, z 0.7 keeps it in front of the blush at pitch +-20),
+    # the lip parts just above it (behind the mouth, the moustache in front).
+    def hung(points, y0):
+        return [(x, y - y0) for x, y in points]
+
+    lip_y = -0.42
+    smile = [{"param": "smile", "keys": [{"at": 1, "translate": [0, 0.02], "scale": [1.08, 1]}]}]
+    stubble = {"name": "stubble", "layer": "beard", "shape": band(jaw_up, jaw_low),
+               "anchor": [0, 0, 0.3], "attach": "surface", "clip": "face", "fill": "$hair", "opacity": 0.28}
+    stubble_lip = {"name": "stubble_lip", "layer": "beard", "shape": band(hung(lip_up, lip_y), hung(lip_low, lip_y)),
+                   "anchor": [0, lip_y, 0.7], "attach": "surface", "fill": "$hair", "opacity": 0.28,
+                   "blendshapes": smile}
+    full = {"name": "beard", "layer": "beard", "shape": {"polygon": pts(hung(full_up[::-1] + beyond, -0.52))},
+            "anchor": [0, -0.52, 0.7], "attach": "surface", "clip": "face", "fill": "$hair",
+            "stroke": {"colour": "$hair_ink", "width": STROKE}}
+    moustache = {"name": "moustache", "layer": "beard",
+                 "shape": band(hung(moustache_up, lip_y), hung(moustache_low, lip_y)),
+                 "anchor": [0, lip_y, 0.85], "attach": "surface", "fill": "$hair", "blendshapes": smile}
     goatee = {"name": "goatee", "layer": "beard", "shape": ellipse(0, -0.78, 0.16, 0.13), "anchor": [0, 0, 0.3],
               "attach": "surface", "fill": "$hair", "stroke": {"colour": "$hair_ink", "width": STROKE},
               "blendshapes": [{"param": "mouth_open", "keys": [{"at": 1, "translate": [0, -0.1]}]}]}
     return [
         {"name": "none", "label": "None", "parts": []},
-        {"name": "stubble", "label": "Stubble", "parts": [stubble]},
+        {"name": "stubble", "label": "Stubble", "parts": [stubble, stubble_lip]},
         {"name": "moustache", "label": "Moustache", "parts": [moustache]},
         {"name": "goatee", "label": "Goatee and moustache", "parts": [goatee, moustache]},
         {"name": "full", "label": "Full beard", "parts": [full, moustache]},

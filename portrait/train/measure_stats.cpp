@@ -4,19 +4,9 @@
 #include <cmath>
 
 #include "common/check.hpp"
+#include "common/stats.hpp"
 
 namespace toonface::portrait {
-namespace {
-
-double median_of(std::vector<double> v) {
-  const std::size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
-  if (v.size() % 2 == 1) return v[mid];
-  const double upper = v[mid];
-  return (*std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid)) + upper) / 2;
-}
-
-}  // namespace
 
 Result<FaceStats> measure_face_stats(const std::vector<FacePoints>& faces,
                                      const std::vector<std::optional<ImageFeatures>>& features,
@@ -75,13 +65,13 @@ Result<FaceStats> measure_face_stats(const std::vector<FacePoints>& faces,
   for (Organ organ : kOrgans) {
     DescriptorSpread& spread = stats.organs[static_cast<int>(organ)];
     for (const std::vector<double>& column : values[static_cast<int>(organ)]) {
-      const double m = median_of(column);
+      const double m = median(column);
       std::vector<double> deviation;
       for (double v : column) deviation.push_back(std::abs(v - m));
       // 1.4826 MAD: the standard deviation of a normal spread; the floor
       // keeps a descriptor that hardly varies from dividing by ~0.
       spread.median.push_back(m);
-      spread.scale.push_back(std::max(1.4826 * median_of(deviation), 1e-6));
+      spread.scale.push_back(std::max(1.4826 * median(deviation), 1e-6));
     }
   }
   for (ImageClass c : kImageClasses) {
@@ -91,7 +81,7 @@ Result<FaceStats> measure_face_stats(const std::vector<FacePoints>& faces,
       double mean = 0, var = 0;
       for (double v : column) mean += v / static_cast<double>(column.size());
       for (double v : column) var += (v - mean) * (v - mean) / static_cast<double>(column.size());
-      spread.median.push_back(median_of(column));
+      spread.median.push_back(median(column));
       // The standard deviation (face_stats.hpp); the floor as above.
       spread.scale.push_back(std::max(std::sqrt(var), 0.02));
     }

@@ -19,6 +19,7 @@
 #include "portrait/face_stats.hpp"
 #include "portrait/match.hpp"
 #include "portrait/organ_library.hpp"
+#include "tests/portrait/shipped_models.hpp"
 #include "tests/support/data_dir.hpp"
 #include "tracker/shape_model.hpp"
 
@@ -26,28 +27,6 @@ namespace toonface::portrait {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string models(const std::string& name) {
-  return (testing::source_dir() / "models" / "portrait" / name).string();
-}
-
-const OrganLibrary& library() {
-  static const OrganLibrary lib = [] {
-    auto loaded = load_organ_library(models("organs.json"));
-    EXPECT_TRUE(loaded.ok()) << loaded.error().message;
-    return loaded.ok() ? std::move(loaded.value()) : OrganLibrary{};
-  }();
-  return lib;
-}
-
-const FaceStats& stats() {
-  static const FaceStats s = [] {
-    auto loaded = load_face_stats(models("face_stats.json"));
-    EXPECT_TRUE(loaded.ok()) << loaded.error().message;
-    return loaded.ok() ? std::move(loaded.value()) : FaceStats{};
-  }();
-  return s;
-}
 
 FacePoints points_of(const tracker::Landmarks& l) {
   FacePoints p;
