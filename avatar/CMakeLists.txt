@@ -5,3 +5,4 @@ target_link_libraries(toonface_avatar PUBLIC toonface_common PRIVATE PkgConfig::
                       spdlog::spdlog nlohmann_json::nlohmann_json)
 target_compile_definitions(toonface_avatar PRIVATE
   TOONFACE_RIGS_DIR="${PROJECT_SOURCE_DIR}/models/rigs")
+add_subdirectory(vdfes/build)

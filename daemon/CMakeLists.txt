@@ -5,7 +5,7 @@ list(REMOVE_ITEM DAEMON_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(toonface_daemon STATIC ${DAEMON_SOURCES})
 target_link_libraries(toonface_daemon
   PUBLIC toonface_common toonface_io toonface_tracker toonface_avatar toonface_portrait
-         toonface_portrait_train opencv_core
+         toonface_portrait_train toonface_vdfes_build opencv_core
          opencv_imgproc opencv_imgcodecs spdlog::spdlog tomlplusplus::tomlplusplus
          nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads
   PRIVATE PkgConfig::SYSTEMD glfw)

@@ -7,6 +7,7 @@
 #include "daemon/logging.hpp"
 #include "daemon/portrait_command.hpp"
 #include "daemon/signals.hpp"
+#include "daemon/vdfes_command.hpp"
 #include "daemon/version.hpp"
 
 namespace td = toonface::daemon;
@@ -204,6 +205,16 @@ int main(int argc, char** argv) {
   eval_portrait_cmd->add_option("--config", eval_portrait.config_path,
                                 "Config file (its [tracker] settings)");
 
+  auto* vdfes_cmd = app.add_subcommand("vdfes", "The premium rig's builder (docs/vdfes.md)");
+  vdfes_cmd->require_subcommand(1);
+  td::VdfesSketchesArgs vdfes_sketches;
+  auto* vdfes_sketches_cmd = vdfes_cmd->add_subcommand(
+      "sketches", "Read and check a character's template and sketches; print what each set draws");
+  vdfes_sketches_cmd
+      ->add_option("FOLDER", vdfes_sketches.folder,
+                   "The character's folder (template.json and its sets' SVGs)")
+      ->required();
+
   td::TrainPortraitStatsArgs train_portrait_stats;
   auto* train_portrait_stats_cmd = train_cmd->add_subcommand(
       "portrait-stats",
@@ -294,6 +305,7 @@ int main(int argc, char** argv) {
     if (*train_face3d_cmd) return td::run_train_face3d(train_face3d);
     if (*train_portrait_stats_cmd) return td::run_train_portrait_stats(train_portrait_stats);
     if (*eval_cmd) return td::run_eval(eval);
+    if (*vdfes_sketches_cmd) return td::run_vdfes_sketches(vdfes_sketches);
     return td::kExitUsage;
   }();
   if (td::stop_requested()) {

@@ -27,14 +27,15 @@ set(parser_sources
   tracker/model_cache.cpp
   portrait/colours.cpp portrait/compose.cpp portrait/descriptors.cpp portrait/drawing.cpp
   portrait/face_stats.cpp portrait/image_features.cpp
-  portrait/match.cpp portrait/organ_library.cpp portrait/portrait.cpp)
+  portrait/match.cpp portrait/organ_library.cpp portrait/portrait.cpp
+  avatar/vdfes/build/character.cpp avatar/vdfes/build/sketch.cpp avatar/vdfes/build/svg.cpp)
 list(TRANSFORM parser_sources PREPEND ${PROJECT_SOURCE_DIR}/)
 
 if(TOONFACE_FUZZ OR TOONFACE_SANITIZE)
   add_library(toonface_fuzz_parsers STATIC ${parser_sources})
   target_link_libraries(toonface_fuzz_parsers
     PUBLIC toonface_common opencv_core opencv_imgproc opencv_objdetect opencv_calib3d dlib::dlib
-           Eigen3::Eigen nlohmann_json::nlohmann_json ${SVM_LIBRARY})
+           Eigen3::Eigen nlohmann_json::nlohmann_json pugixml::pugixml ${SVM_LIBRARY})
   target_include_directories(toonface_fuzz_parsers PUBLIC ${PROJECT_SOURCE_DIR} ${SVM_INCLUDE_DIR})
   target_compile_options(toonface_fuzz_parsers PUBLIC -ffunction-sections -fdata-sections)
   target_link_options(toonface_fuzz_parsers INTERFACE -Wl,--gc-sections)

@@ -53,6 +53,8 @@ shipped() {
     smile_model) echo models/smile_svm.json ;;
     organ_library) echo models/portrait/organs.json ;;
     face_stats) echo models/portrait/face_stats.json ;;
+    vdfes_template) echo models/vdfes/kid/template.json ;;
+    vdfes_svg) echo models/vdfes/kid/*.svg ;;
   esac
 }
 
@@ -63,6 +65,7 @@ dict_of() {
     libsvm_text) echo fuzz/dicts/libsvm.dict ;;
     smile_model | emotion_model) echo fuzz/dicts/svm_json.dict ;;
     shape_predictor) ;;
+    vdfes_svg) echo fuzz/dicts/svg.dict ;;
     *) echo fuzz/dicts/json.dict ;;
   esac
 }

@@ -11,6 +11,7 @@
 
 #include "avatar/rig.hpp"
 #include "avatar/scene.hpp"
+#include "avatar/vdfes/build/sketch.hpp"
 #include "daemon/config.hpp"
 #include "daemon/io/sink.hpp"
 #include "portrait/compose.hpp"
@@ -190,6 +191,32 @@ Outcome face_stats(std::string_view bytes) {
   return std::nullopt;
 }
 
+// A premium character's template, and one SVG checked against the shipped
+// kid's template as `toonface vdfes sketches` does.
+Outcome vdfes_template(std::string_view bytes) {
+  return outcome_of(vdfes::parse_template(std::string(bytes), "fuzz-template.json"));
+}
+
+Outcome vdfes_svg(std::string_view bytes) {
+  static const vdfes::CharacterTemplate kid = [] {
+    auto t = vdfes::read_template(TOONFACE_SOURCE_DIR "/models/vdfes/kid/template.json");
+    if (!t) {
+      std::fprintf(stderr, "fuzz: the shipped models/vdfes/kid/template.json does not load\n");
+      std::abort();
+    }
+    return std::move(t).value();
+  }();
+  auto svg = vdfes::parse_svg(std::string(bytes), "fuzz.svg");
+  if (!svg) return svg.error().message;
+  Outcome first;  // accepted when it is one of the sets' sketches
+  for (const vdfes::ExpressionSet& set : kid.sets) {
+    auto checked = vdfes::check_sketch_set(kid, set, *svg, "fuzz.svg");
+    if (checked) return std::nullopt;
+    if (!first) first = checked.error().message;
+  }
+  return first;
+}
+
 constexpr std::array kTargets = {
     Target{"config", config},
     Target{"rig", rig},
@@ -204,6 +231,8 @@ constexpr std::array kTargets = {
     Target{"shape_predictor", shape_predictor},
     Target{"organ_library", organ_library},
     Target{"face_stats", face_stats},
+    Target{"vdfes_template", vdfes_template},
+    Target{"vdfes_svg", vdfes_svg},
 };
 
 }  // namespace

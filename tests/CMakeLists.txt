@@ -43,6 +43,7 @@ toonface_test_folder(common toonface_common)
 toonface_test_folder(io toonface_io)
 toonface_test_folder(tracker toonface_tracker opencv_imgcodecs opencv_videoio dlib::dlib)
 toonface_test_folder(avatar toonface_avatar opencv_imgcodecs)
+toonface_test_folder(vdfes toonface_vdfes_build)
 toonface_test_folder(portrait toonface_portrait toonface_avatar toonface_tracker)
 toonface_test_folder(daemon toonface_daemon)
 # The fuzz targets' saved crash inputs and seeds (fuzz/), replayed.
@@ -53,6 +54,7 @@ if(TOONFACE_FUZZ)
   target_link_options(test_fuzz PRIVATE -fsanitize=address,undefined,fuzzer-no-link)
 endif()
 add_dependencies(test_daemon toonface)  # the --preview tests run the binary
+add_dependencies(test_vdfes toonface)  # command_test.cpp runs the binary
 
 # The pipeline's threads with fake stages, built from its own sources so the
 # sanitizer builds (TSan, ASan/UBSan) need not compile dlib or the renderer:
