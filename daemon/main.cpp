@@ -215,6 +215,11 @@ int main(int argc, char** argv) {
                    "The character's folder (template.json and its sets' SVGs)")
       ->required();
 
+  td::VdfesCheckArgs vdfes_check;
+  auto* vdfes_check_cmd = vdfes_cmd->add_subcommand(
+      "check", "Build the character's base model and print its fidelity measures (JSON)");
+  vdfes_check_cmd->add_option("FOLDER", vdfes_check.folder, "The character's folder")->required();
+
   td::TrainPortraitStatsArgs train_portrait_stats;
   auto* train_portrait_stats_cmd = train_cmd->add_subcommand(
       "portrait-stats",
@@ -306,6 +311,7 @@ int main(int argc, char** argv) {
     if (*train_portrait_stats_cmd) return td::run_train_portrait_stats(train_portrait_stats);
     if (*eval_cmd) return td::run_eval(eval);
     if (*vdfes_sketches_cmd) return td::run_vdfes_sketches(vdfes_sketches);
+    if (*vdfes_check_cmd) return td::run_vdfes_check(vdfes_check);
     return td::kExitUsage;
   }();
   if (td::stop_requested()) {
