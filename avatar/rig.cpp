@@ -7,46 +7,17 @@
 #include <set>
 
 #include "common/json_file.hpp"
+#include "common/json_reader.hpp"
 
 namespace toonface::avatar {
 namespace {
 
 using Json = nlohmann::json;
 
-// Internal only: unwinds to parse_rig(), which turns it into an Error.
-struct LoadError {
-  std::string message;
-};
-
-[[noreturn]] void fail(const std::string& message) {
-  throw LoadError{message};
-}
-
-void check_keys(const Json& object, std::initializer_list<std::string_view> allowed,
-                const std::string& where) {
-  if (!object.is_object()) fail(where + ": expected an object");
-  for (const auto& [key, value] : object.items()) {
-    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
-      fail(where + ": unknown key '" + key + "'");
-  }
-}
-
-// The value at `key` of an object, or the file's error: nlohmann's const
-// operator[] of a missing key is undefined behaviour (an assertion in debug
-// builds), so no reader here uses it.
-const Json& field(const Json& object, const char* key, const std::string& where) {
-  if (!object.is_object()) fail(where + ": expected an object");
-  const auto it = object.find(key);
-  if (it == object.end()) fail(where + ": missing '" + std::string(key) + "'");
-  return *it;
-}
-
-double number(const Json& j, const std::string& where) {
-  if (!j.is_number()) fail(where + ": expected a number");
-  const double v = j.get<double>();
-  if (!std::isfinite(v)) fail(where + ": not a finite number");
-  return v;
-}
+using json_reader::check_keys;
+using json_reader::fail;
+using json_reader::field;
+using json_reader::number;
 
 double number_or(const Json& object, const char* key, double fallback, const std::string& where) {
   if (!object.contains(key)) return fallback;
@@ -850,13 +821,7 @@ int Rig::part_index(std::string_view name) const {
 Result<Rig> parse_rig(std::string_view json_text, const std::string& origin) {
   Result<Json> root = parse_json(json_text, origin);
   if (!root.ok()) return root.error();
-  try {
-    return parse(root.value(), origin);
-  } catch (const LoadError& e) {
-    return Error{e.message};
-  } catch (const std::exception& e) {
-    return Error{origin + ": " + e.what()};
-  }
+  return json_reader::run_reading(origin, [&] { return parse(root.value(), origin); });
 }
 
 Result<Rig> load_rig(const std::string& path) {

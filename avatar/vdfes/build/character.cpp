@@ -6,46 +6,22 @@
 #include <set>
 
 #include "common/json_file.hpp"
+#include "common/json_reader.hpp"
 
 namespace toonface::vdfes {
 namespace {
 
 using json = nlohmann::json;
 
-// The first problem, as the one line the caller returns. Thrown inside
-// parse_template() only and caught there.
-struct Problem {
-  std::string message;
-};
-
-[[noreturn]] void fail(const std::string& message) {
-  throw Problem{message};
-}
-
-void check_keys(const json& object, std::initializer_list<std::string_view> allowed,
-                const std::string& where) {
-  if (!object.is_object()) fail(where + ": expected an object");
-  for (const auto& [key, value] : object.items())
-    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
-      fail(where + ": unknown key '" + key + "'");
-}
-
-const json& field(const json& object, const char* key, const std::string& where) {
-  if (!object.contains(key)) fail(where + ": '" + key + "' is missing");
-  return object[key];
-}
+using json_reader::check_keys;
+using json_reader::fail;
+using json_reader::field;
+using json_reader::number;
 
 std::string text(const json& object, const char* key, const std::string& where) {
   const json& v = field(object, key, where);
   if (!v.is_string()) fail(where + "." + key + ": expected a string");
   return v.get<std::string>();
-}
-
-double number(const json& v, const std::string& where) {
-  if (!v.is_number()) fail(where + ": expected a number");
-  const double d = v.get<double>();
-  if (!std::isfinite(d)) fail(where + ": expected a finite number");
-  return d;
 }
 
 std::array<double, 3> triple(const json& v, const std::string& where) {
@@ -290,11 +266,7 @@ Result<CharacterTemplate> parse_template(const std::string& text_in, const std::
   if (!j.ok()) return j.error();
   if (Status s = check_format(*j, origin, "toonface-vdfes-template", kTemplateVersion); !s.ok())
     return s.error();
-  try {
-    return parse(*j, origin);
-  } catch (const Problem& p) {
-    return Error{p.message};
-  }
+  return json_reader::run_reading(origin, [&] { return parse(*j, origin); });
 }
 
 Result<CharacterTemplate> read_template(const std::string& path) {

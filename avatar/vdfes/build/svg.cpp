@@ -229,6 +229,13 @@ Result<std::vector<CubicPath>> parse_path(const std::string& d) {
   const auto fail = [&](const std::string& what) {
     return Error{"bad path data at character " + std::to_string(s.position() + 1) + ": " + what};
   };
+  // S and T: the previous segment's control point reflected about the
+  // current point when that segment was of the same family, else the point.
+  const auto reflected = [&](char a, char b) {
+    return previous == a || previous == b
+               ? Point2{2 * at.x - last_control.x, 2 * at.y - last_control.y}
+               : at;
+  };
   const auto current = [&]() -> CubicPath& {
     if (after_close) paths.push_back(CubicPath{at, {}, false}), after_close = false;
     return paths.back();
@@ -315,10 +322,8 @@ Result<std::vector<CubicPath>> parse_path(const std::string& d) {
           auto p = pt("a control point");
           if (!p.ok()) return p.error();
           c1 = *p;
-        } else {  // the reflection of the previous C/S control point, else the current point
-          c1 = (previous == 'C' || previous == 'S')
-                   ? Point2{2 * at.x - last_control.x, 2 * at.y - last_control.y}
-                   : at;
+        } else {
+          c1 = reflected('C', 'S');
         }
         auto c2 = pt("a control point");
         if (!c2.ok()) return c2.error();
@@ -338,9 +343,7 @@ Result<std::vector<CubicPath>> parse_path(const std::string& d) {
           if (!p.ok()) return p.error();
           q = *p;
         } else {
-          q = (previous == 'Q' || previous == 'T')
-                  ? Point2{2 * at.x - last_control.x, 2 * at.y - last_control.y}
-                  : at;
+          q = reflected('Q', 'T');
         }
         auto end = pt("an end point");
         if (!end.ok()) return end.error();
