@@ -122,6 +122,19 @@ TEST(KidFeatureCurves, EveryDecalsBoundaryIsNearItsTruth) {
     const bool on_skull = name.starts_with("eye") || name.starts_with("pupil") ||
                           name == "mouth.outline" || name == "nose.base";
     const bool ear = name.starts_with("ear");
+    // A decal follows its surface smoothly: its 3D length is near its
+    // drawing's (a depth that jumped between the front and the back of the
+    // hair made the fringe's 4.9 times as long).
+    if (!ear) {
+      double length3 = 0, length2 = 0;
+      for (std::size_t i = 0; i < curve.points.size(); ++i) {
+        const auto& a = curve.points[i];
+        const auto& b = curve.points[(i + 1) % curve.points.size()];
+        length3 += (b - a).norm();
+        length2 += std::hypot(b.x() - a.x(), b.y() - a.y());
+      }
+      EXPECT_LT(length3, 1.3 * length2) << name;
+    }
     EXPECT_LE(e.mean_px, on_skull ? 1.0 : ear ? 8.0 : 5.0) << name;
     EXPECT_LE(e.max_px, on_skull ? 1.5 : ear ? 12.0 : 10.0) << name;
   }

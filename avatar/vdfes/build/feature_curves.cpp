@@ -1,6 +1,7 @@
 #include "avatar/vdfes/build/feature_curves.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -18,7 +19,12 @@ std::optional<double> front_depth(const Mesh& surface, Point2 xy) {
     const Eigen::Vector3d& b = surface.vertices[static_cast<std::size_t>(t[1])];
     const Eigen::Vector3d& c = surface.vertices[static_cast<std::size_t>(t[2])];
     const double det = (b.y() - c.y()) * (a.x() - c.x()) + (c.x() - b.x()) * (a.y() - c.y());
-    if (std::abs(det) < 1e-15) continue;  // edge-on
+    // Only triangles facing the viewer, and not edge-on: at the hair's flat
+    // cut a ray can cross nothing but a nearly horizontal triangle of the
+    // back, and the fringe hanging there took the back of the head's depth.
+    const double nz = det;  // twice the projected area: the normal's z times |e1 x e2|
+    const double area = (b - a).cross(c - a).norm();
+    if (nz <= 0.1 * area) continue;
     const double wa = ((b.y() - c.y()) * (xy.x - c.x()) + (c.x() - b.x()) * (xy.y - c.y())) / det;
     const double wb = ((c.y() - a.y()) * (xy.x - c.x()) + (a.x() - c.x()) * (xy.y - c.y())) / det;
     const double wc = 1 - wa - wb;

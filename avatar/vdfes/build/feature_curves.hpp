@@ -16,7 +16,9 @@
 namespace toonface::vdfes {
 
 // Where the ray from the viewer through (x, y) of the front view first
-// meets the mesh (the largest z of its crossings); nullopt when it misses.
+// meets the mesh (the largest z of its crossings with the triangles that
+// face the viewer, not edge-on: normal within 84 degrees of the view;
+// `surface` is closed and oriented outward); nullopt when it misses.
 std::optional<double> front_depth(const Mesh& surface, Point2 xy);
 
 // Each point of the front-view curve on `surface` (the front-most crossing
