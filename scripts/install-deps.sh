@@ -23,8 +23,9 @@ packages=(
   systemd
   # config, cli, logging, json
   libtomlplusplus-dev libcli11-dev libspdlog-dev nlohmann-json3-dev libsystemd-dev
-  # the VDFES builder's sketches (SVG); the authoring scripts (models/*/author_*.py)
-  libpugixml-dev python3
+  # the VDFES builder: its sketches (SVG), its patches' subdivision; the authoring
+  # scripts (models/*/author_*.py)
+  libpugixml-dev libopenmesh-dev python3
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # fuzz/: libFuzzer harnesses (clang, its sanitizer runtimes, llvm-symbolizer)
