@@ -8,6 +8,7 @@
 
 #include "avatar/vdfes/build/closed_surface.hpp"
 #include "avatar/vdfes/build/feature_curves.hpp"
+#include "avatar/vdfes/build/patch.hpp"
 #include "avatar/vdfes/build/sketch.hpp"
 #include "avatar/vdfes/build/truth.hpp"
 #include "common/stopwatch.hpp"
@@ -52,7 +53,6 @@ int run_vdfes_check(const VdfesCheckArgs& args) {
   const auto sketches = sketches_or_report(args.folder);
   if (!sketches) return kExitFailure;
   const vdfes::CharacterTemplate& c = sketches->character;
-  const vdfes::SketchSet& neutral = sketches->sets.front();
   const double px = vdfes::measure_px_per_unit(c);
   nlohmann::ordered_json out;
   out["character"] = c.name;
@@ -62,23 +62,20 @@ int run_vdfes_check(const VdfesCheckArgs& args) {
     if (comp.type != vdfes::ComponentType::kClosed) continue;
     const std::vector<vdfes::DrawnSilhouette> drawn =
         vdfes::neutral_silhouettes(*sketches, comp.name);
-    const vdfes::Stroke* front = neutral.at({0, 0})->find(comp.name, "silhouette");
-    const vdfes::Stroke* side = neutral.at({0, 90})->find(comp.name, "silhouette");
     const Stopwatch timer;
-    auto rough = vdfes::inflate_quarter_ovals(front->points, side->points, 24, 48);
-    if (!rough.ok()) {
-      print_error(args.folder + ": component '" + comp.name + "': " + rough.error().message);
+    auto built = vdfes::build_closed_component(*sketches, comp.name);
+    if (!built.ok()) {
+      print_error(args.folder + ": " + built.error().message);
       return kExitFailure;
     }
-    const double inflate_ms = timer.elapsed_ms();
-    vdfes::FitReport report;
-    const vdfes::Mesh fitted = vdfes::fit_silhouettes(*rough, drawn, comp.solver, px, &report);
     const double total_ms = timer.elapsed_ms();
+    const vdfes::Mesh* rough = &built->rough;
+    const vdfes::Mesh& fitted = built->fitted;
+    const vdfes::FitReport& report = built->report;
     nlohmann::ordered_json j;
     j["vertices"] = rough->vertices.size();
     j["triangles"] = rough->triangles.size();
     j["build_ms"] = total_ms;
-    j["inflate_ms"] = inflate_ms;
     j["constrained_per_iteration"] = report.constrained;
     for (const vdfes::DrawnSilhouette& d : drawn) {
       char view[48];
@@ -114,6 +111,16 @@ int run_vdfes_check(const VdfesCheckArgs& args) {
       const vdfes::CurveError e = vdfes::curve_error(it->second, curve.points, curve.closed, px);
       j["truth_mean_px"] = e.mean_px;
       j["truth_max_px"] = e.max_px;
+    }
+    if (curve.closed && !name.ends_with(".base")) {  // a patch (the nose's base is extruded)
+      auto patch = vdfes::patch_inside(curve.points, {});
+      if (!patch.ok()) {
+        print_error(args.folder + ": " + name + ": " + patch.error().message);
+        return kExitFailure;
+      }
+      j["patch"] = {{"vertices", patch->vertices.size()},
+                    {"triangles", patch->triangles.size()},
+                    {"smallest_angle_deg", vdfes::smallest_angle_deg(*patch)}};
     }
     out["features"][name] = j;
   }

@@ -118,17 +118,15 @@ TEST(KidBaseModel, SkullAndHairMatchEveryDrawnSilhouetteAndTheFitBeatsTheRoughMe
   auto sketches = read_sketches((testing::source_dir() / "models" / "vdfes" / "kid").string());
   ASSERT_TRUE(sketches.ok()) << sketches.error().message;
   const CharacterTemplate& c = sketches->character;
-  const SketchSet& neutral = sketches->sets.front();
   const double px = measure_px_per_unit(c);
   for (const char* name : {"skull", "hair"}) {
     const std::vector<DrawnSilhouette> drawn = neutral_silhouettes(*sketches, name);
     ASSERT_EQ(drawn.size(), 15u) << name;  // 9 drawn, 6 mirrored
-    auto rough =
-        inflate_quarter_ovals(neutral.at({0, 0})->find(name, "silhouette")->points,
-                              neutral.at({0, 90})->find(name, "silhouette")->points, 24, 48);
-    ASSERT_TRUE(rough.ok()) << rough.error().message;
-    FitReport report;
-    const Mesh fitted = fit_silhouettes(*rough, drawn, c.find(name)->solver, px, &report);
+    auto built = build_closed_component(*sketches, name);
+    ASSERT_TRUE(built.ok()) << built.error().message;
+    const Mesh* rough = &built->rough;
+    const Mesh& fitted = built->fitted;
+    const FitReport& report = built->report;
     EXPECT_EQ(report.iterations, c.find(name)->solver.iterations);
     for (int pulled : report.constrained) EXPECT_GT(pulled, 100) << name;
     double rough_sum = 0, fitted_sum = 0;

@@ -9,6 +9,7 @@
 
 #include "avatar/vdfes/build/truth.hpp"
 #include "tests/support/data_dir.hpp"
+#include "tests/vdfes/kid_model.hpp"
 
 namespace toonface::vdfes {
 namespace {
@@ -83,22 +84,11 @@ TEST(FeatureCurves, MirroredKeepsTheWindingAndErrorsMeasureInPixels) {
 
 // The shipped kid: each decal's boundary in 3D against the script's truth.
 TEST(KidFeatureCurves, EveryDecalsBoundaryIsNearItsTruth) {
-  const auto folder = testing::source_dir() / "models" / "vdfes" / "kid";
-  auto sketches = read_sketches(folder.string());
-  ASSERT_TRUE(sketches.ok()) << sketches.error().message;
-  const double px = measure_px_per_unit(sketches->character);
-  std::map<std::string, Mesh> closed;
-  for (const char* name : {"skull", "hair"}) {
-    const SketchSet& neutral = sketches->sets.front();
-    auto rough =
-        inflate_quarter_ovals(neutral.at({0, 0})->find(name, "silhouette")->points,
-                              neutral.at({0, 90})->find(name, "silhouette")->points, 24, 48);
-    ASSERT_TRUE(rough.ok());
-    closed[name] = fit_silhouettes(*rough, neutral_silhouettes(*sketches, name),
-                                   sketches->character.find(name)->solver, px);
-  }
-  auto curves = feature_curves(*sketches, closed);
-  ASSERT_TRUE(curves.ok()) << curves.error().message;
+  const auto& kid = testing::vdfes::kid_model();
+  ASSERT_FALSE(kid.curves.empty());
+  const auto folder = testing::vdfes::kid_folder();
+  const double px = measure_px_per_unit(kid.sketches.character);
+  const auto* curves = &kid.curves;
   auto truth = read_truth((folder / "truth.json").string(), "neutral", {0, 0});
   ASSERT_TRUE(truth.ok()) << truth.error().message;
   // Every component but the closed ones, by stroke: 10 decal loops, two

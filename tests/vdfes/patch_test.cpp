@@ -11,6 +11,7 @@
 
 #include "avatar/vdfes/build/feature_curves.hpp"
 #include "tests/support/data_dir.hpp"
+#include "tests/vdfes/kid_model.hpp"
 
 namespace toonface::vdfes {
 namespace {
@@ -34,22 +35,6 @@ int euler(const Mesh& m) {
           {std::min(t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)]),
            std::max(t[static_cast<std::size_t>(k)], t[static_cast<std::size_t>((k + 1) % 3)])});
   return static_cast<int>(m.vertices.size() - edges.size() + m.triangles.size());
-}
-
-double smallest_angle_deg(const Mesh& m) {
-  double worst = 180;
-  for (const auto& t : m.triangles)
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3d& a =
-          m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
-      const Eigen::Vector3d& b =
-          m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>((k + 1) % 3)])];
-      const Eigen::Vector3d& c =
-          m.vertices[static_cast<std::size_t>(t[static_cast<std::size_t>((k + 2) % 3)])];
-      const double cosine = (b - a).normalized().dot((c - a).normalized());
-      worst = std::min(worst, std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / std::numbers::pi);
-    }
-  return worst;
 }
 
 TEST(Patch, AnEllipsesPatchIsOneDiscWithItsBoundaryOnTheLoopFacingOut) {
@@ -111,22 +96,9 @@ TEST(Patch, ALoopWithoutAreaIsRefused) {
 
 // Every patch of the shipped kid, on its 3D boundary.
 TEST(KidPatches, EveryPatchIsADiscOnItsBoundary) {
-  const auto folder = testing::source_dir() / "models" / "vdfes" / "kid";
-  auto sketches = read_sketches(folder.string());
-  ASSERT_TRUE(sketches.ok());
-  const double px = measure_px_per_unit(sketches->character);
-  std::map<std::string, Mesh> closed;
-  for (const char* name : {"skull", "hair"}) {
-    const SketchSet& neutral = sketches->sets.front();
-    auto rough =
-        inflate_quarter_ovals(neutral.at({0, 0})->find(name, "silhouette")->points,
-                              neutral.at({0, 90})->find(name, "silhouette")->points, 24, 48);
-    ASSERT_TRUE(rough.ok());
-    closed[name] = fit_silhouettes(*rough, neutral_silhouettes(*sketches, name),
-                                   sketches->character.find(name)->solver, px);
-  }
-  auto curves = feature_curves(*sketches, closed);
-  ASSERT_TRUE(curves.ok()) << curves.error().message;
+  const auto& kid = testing::vdfes::kid_model();
+  ASSERT_FALSE(kid.curves.empty());
+  const auto* curves = &kid.curves;
   int patches = 0;
   for (const auto& [name, curve] : *curves) {
     if (!curve.closed || name.ends_with(".base")) continue;  // the nose is extruded

@@ -242,6 +242,21 @@ Mesh fit_silhouettes(const Mesh& rough, const std::vector<DrawnSilhouette>& draw
   return out;
 }
 
+Result<ClosedBuild> build_closed_component(const Sketches& sketches, const std::string& component) {
+  const SketchSet& neutral = sketches.sets.front();
+  const Stroke* front = neutral.at({0, 0})->find(component, "silhouette");
+  const Stroke* side = neutral.at({0, 90})->find(component, "silhouette");
+  const Component* c = sketches.character.find(component);
+  if (!front || !side || !c)
+    return Error{"component '" + component + "': no front and side silhouettes"};
+  auto rough = inflate_quarter_ovals(front->points, side->points, 24, 48);
+  if (!rough.ok()) return Error{"component '" + component + "': " + rough.error().message};
+  ClosedBuild out{std::move(rough).value(), {}, {}};
+  out.fitted = fit_silhouettes(out.rough, neutral_silhouettes(sketches, component), c->solver,
+                               measure_px_per_unit(sketches.character), &out.report);
+  return out;
+}
+
 double silhouette_iou(const Mesh& mesh, const DrawnSilhouette& drawn, double px_per_unit) {
   std::vector<cv::Point2d> projected;
   for (const Vector3d& p : mesh.vertices) {

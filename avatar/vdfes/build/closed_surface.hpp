@@ -59,6 +59,17 @@ struct FitReport {
 Mesh fit_silhouettes(const Mesh& rough, const std::vector<DrawnSilhouette>& drawn,
                      const SolverWeights& weights, double px_per_unit, FitReport* report = nullptr);
 
+// A closed component's base surface from the neutral set: the rough mesh
+// inflated from its front and side silhouettes (24 rings of 48 points) and
+// fitted to every neutral silhouette (neutral_silhouettes()) with the
+// template's solver weights. Errors name the component. Any thread.
+struct ClosedBuild {
+  Mesh rough;
+  Mesh fitted;
+  FitReport report;
+};
+Result<ClosedBuild> build_closed_component(const Sketches& sketches, const std::string& component);
+
 // Intersection over union of the mesh's projection at the view and the
 // drawn loop, rasterised at `px_per_unit`. Any thread.
 double silhouette_iou(const Mesh& mesh, const DrawnSilhouette& drawn, double px_per_unit);

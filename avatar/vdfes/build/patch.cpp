@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <set>
 
 #include "avatar/vdfes/build/sketch.hpp"
@@ -144,6 +145,19 @@ Mesh to_mesh(const OMesh& m) {
 }
 
 }  // namespace
+
+double smallest_angle_deg(const Mesh& mesh) {
+  double worst = 180;
+  for (const auto& t : mesh.triangles)
+    for (std::size_t k = 0; k < 3; ++k) {
+      const Eigen::Vector3d& a = mesh.vertices[static_cast<std::size_t>(t[k])];
+      const Eigen::Vector3d& b = mesh.vertices[static_cast<std::size_t>(t[(k + 1) % 3])];
+      const Eigen::Vector3d& c = mesh.vertices[static_cast<std::size_t>(t[(k + 2) % 3])];
+      const double cosine = (b - a).normalized().dot((c - a).normalized());
+      worst = std::min(worst, std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / std::numbers::pi);
+    }
+  return worst;
+}
 
 std::vector<std::vector<int>> boundary_loops(const Mesh& mesh) {
   std::map<std::pair<int, int>, int> directed;

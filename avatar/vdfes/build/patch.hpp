@@ -37,4 +37,7 @@ Result<Mesh> patch_inside(const std::vector<Eigen::Vector3d>& loop, const PatchS
 // has exactly one.
 std::vector<std::vector<int>> boundary_loops(const Mesh& mesh);
 
+// The smallest angle of any triangle, degrees: how thin the thinnest is.
+double smallest_angle_deg(const Mesh& mesh);
+
 }  // namespace toonface::vdfes

@@ -1,0 +1,50 @@
+// The shipped kid (models/vdfes/kid) as far as the builder goes: its
+// sketches, its closed components' fitted meshes and every feature curve,
+// built once per test binary. A failure fails the calling test and leaves
+// the parts not built empty.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <string>
+
+#include "avatar/vdfes/build/closed_surface.hpp"
+#include "avatar/vdfes/build/feature_curves.hpp"
+#include "avatar/vdfes/build/sketch.hpp"
+#include "tests/support/data_dir.hpp"
+
+namespace toonface::testing::vdfes {
+
+struct KidModel {
+  toonface::vdfes::Sketches sketches;
+  std::map<std::string, toonface::vdfes::Mesh> closed;  // fitted, by component
+  std::map<std::string, toonface::vdfes::FeatureCurve> curves;
+};
+
+inline std::filesystem::path kid_folder() {
+  return toonface::testing::source_dir() / "models" / "vdfes" / "kid";
+}
+
+inline const KidModel& kid_model() {
+  static const KidModel kid = [] {
+    KidModel k;
+    auto sketches = toonface::vdfes::read_sketches(kid_folder().string());
+    EXPECT_TRUE(sketches.ok()) << sketches.error().message;
+    if (!sketches.ok()) return k;
+    k.sketches = std::move(sketches).value();
+    for (const auto& c : k.sketches.character.components) {
+      if (c.type != toonface::vdfes::ComponentType::kClosed) continue;
+      auto built = toonface::vdfes::build_closed_component(k.sketches, c.name);
+      EXPECT_TRUE(built.ok()) << built.error().message;
+      if (built.ok()) k.closed[c.name] = built->fitted;
+    }
+    auto curves = toonface::vdfes::feature_curves(k.sketches, k.closed);
+    EXPECT_TRUE(curves.ok()) << curves.error().message;
+    if (curves.ok()) k.curves = std::move(curves).value();
+    return k;
+  }();
+  return kid;
+}
+
+}  // namespace toonface::testing::vdfes
