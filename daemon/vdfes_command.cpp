@@ -60,8 +60,6 @@ int run_vdfes_check(const VdfesCheckArgs& args) {
   std::map<std::string, vdfes::Mesh> closed;
   for (const vdfes::Component& comp : c.components) {
     if (comp.type != vdfes::ComponentType::kClosed) continue;
-    const std::vector<vdfes::DrawnSilhouette> drawn =
-        vdfes::neutral_silhouettes(*sketches, comp.name);
     const Stopwatch timer;
     auto built = vdfes::build_closed_component(*sketches, comp.name);
     if (!built.ok()) {
@@ -77,7 +75,7 @@ int run_vdfes_check(const VdfesCheckArgs& args) {
     j["triangles"] = rough->triangles.size();
     j["build_ms"] = total_ms;
     j["constrained_per_iteration"] = report.constrained;
-    for (const vdfes::DrawnSilhouette& d : drawn) {
+    for (const vdfes::DrawnSilhouette& d : built->drawn) {
       char view[48];
       std::snprintf(view, sizeof view, "lat=%g lon=%g", d.view.latitude_deg, d.view.longitude_deg);
       j["silhouette_iou"][view] = {{"rough", vdfes::silhouette_iou(*rough, d, px)},

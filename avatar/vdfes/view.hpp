@@ -25,4 +25,14 @@ inline Point3 to_view(Point3 p, double latitude_deg, double longitude_deg) {
           -p.y * std::sin(pitch) + z1 * std::cos(pitch)};
 }
 
+// The inverse: a point of the view's frame back in the head's (undo the
+// pitch, then the yaw). Any thread.
+inline Point3 from_view(Point3 q, double latitude_deg, double longitude_deg) {
+  const double yaw = longitude_deg * std::numbers::pi / 180;
+  const double pitch = -latitude_deg * std::numbers::pi / 180;
+  const double y = q.y * std::cos(pitch) - q.z * std::sin(pitch);
+  const double z1 = q.y * std::sin(pitch) + q.z * std::cos(pitch);
+  return {q.x * std::cos(yaw) + z1 * std::sin(yaw), y, -q.x * std::sin(yaw) + z1 * std::cos(yaw)};
+}
+
 }  // namespace toonface::vdfes

@@ -16,23 +16,24 @@ inline std::string models(const std::string& name) {
   return (testing::source_dir() / "models" / "portrait" / name).string();
 }
 
-// A load failure fails the calling test and returns an empty library.
-inline const OrganLibrary& library() {
-  static const OrganLibrary lib = [] {
-    auto loaded = load_organ_library(models("organs.json"));
+// `load(path)`'s value, loaded once; a load failure fails the calling test
+// and gives an empty value.
+template <typename T, typename Load>
+const T& loaded_once(const std::string& name, Load load) {
+  static const T value = [&] {
+    auto loaded = load(models(name));
     EXPECT_TRUE(loaded.ok()) << loaded.error().message;
-    return loaded.ok() ? std::move(loaded.value()) : OrganLibrary{};
+    return loaded.ok() ? std::move(loaded.value()) : T{};
   }();
-  return lib;
+  return value;
+}
+
+inline const OrganLibrary& library() {
+  return loaded_once<OrganLibrary>("organs.json", load_organ_library);
 }
 
 inline const FaceStats& stats() {
-  static const FaceStats s = [] {
-    auto loaded = load_face_stats(models("face_stats.json"));
-    EXPECT_TRUE(loaded.ok()) << loaded.error().message;
-    return loaded.ok() ? std::move(loaded.value()) : FaceStats{};
-  }();
-  return s;
+  return loaded_once<FaceStats>("face_stats.json", load_face_stats);
 }
 
 }  // namespace toonface::portrait

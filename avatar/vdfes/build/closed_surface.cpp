@@ -25,14 +25,9 @@ Vector3d view_of(const Vector3d& p, View v) {
   return {q.x, q.y, q.z};
 }
 
-// The inverse of to_view(): undo the pitch, then the yaw.
 Vector3d world_of(const Vector3d& q, View v) {
-  const double yaw = v.longitude_deg * std::numbers::pi / 180;
-  const double pitch = -v.latitude_deg * std::numbers::pi / 180;
-  const double y = q.y() * std::cos(pitch) - q.z() * std::sin(pitch);
-  const double z1 = q.y() * std::sin(pitch) + q.z() * std::cos(pitch);
-  return {q.x() * std::cos(yaw) + z1 * std::sin(yaw), y,
-          -q.x() * std::sin(yaw) + z1 * std::cos(yaw)};
+  const Point3 p = from_view({q.x(), q.y(), q.z()}, v.latitude_deg, v.longitude_deg);
+  return {p.x, p.y, p.z};
 }
 
 // The outermost crossings of the loop with the horizontal line at y.
@@ -251,8 +246,8 @@ Result<ClosedBuild> build_closed_component(const Sketches& sketches, const std::
     return Error{"component '" + component + "': no front and side silhouettes"};
   auto rough = inflate_quarter_ovals(front->points, side->points, 24, 48);
   if (!rough.ok()) return Error{"component '" + component + "': " + rough.error().message};
-  ClosedBuild out{std::move(rough).value(), {}, {}};
-  out.fitted = fit_silhouettes(out.rough, neutral_silhouettes(sketches, component), c->solver,
+  ClosedBuild out{std::move(rough).value(), {}, {}, neutral_silhouettes(sketches, component)};
+  out.fitted = fit_silhouettes(out.rough, out.drawn, c->solver,
                                measure_px_per_unit(sketches.character), &out.report);
   return out;
 }

@@ -67,6 +67,7 @@ struct ClosedBuild {
   Mesh rough;
   Mesh fitted;
   FitReport report;
+  std::vector<DrawnSilhouette> drawn;  // what it was fitted to
 };
 Result<ClosedBuild> build_closed_component(const Sketches& sketches, const std::string& component);
 
