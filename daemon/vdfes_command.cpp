@@ -1,13 +1,16 @@
 #include "daemon/vdfes_command.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "avatar/vdfes/build/base_model.hpp"
 #include "avatar/vdfes/build/closed_surface.hpp"
 #include "avatar/vdfes/build/feature_curves.hpp"
+#include "avatar/vdfes/build/key_deformation.hpp"
 #include "avatar/vdfes/build/patch.hpp"
 #include "avatar/vdfes/build/sketch.hpp"
 #include "avatar/vdfes/build/truth.hpp"
@@ -110,18 +113,51 @@ int run_vdfes_check(const VdfesCheckArgs& args) {
       j["truth_mean_px"] = e.mean_px;
       j["truth_max_px"] = e.max_px;
     }
-    if (curve.closed && !name.ends_with(".base")) {  // a patch (the nose's base is extruded)
-      auto patch = vdfes::patch_inside(curve.points, {});
-      if (!patch.ok()) {
-        print_error(args.folder + ": " + name + ": " + patch.error().message);
-        return kExitFailure;
-      }
-      j["patch"] = {{"vertices", patch->vertices.size()},
-                    {"triangles", patch->triangles.size()},
-                    {"smallest_angle_deg", vdfes::smallest_angle_deg(*patch)}};
-    }
     out["features"][name] = j;
   }
+
+  // The base model: every component's mesh, attached to its parent.
+  const Stopwatch base_timer;
+  auto base = vdfes::build_base_model(*sketches);
+  if (!base.ok()) {
+    print_error(args.folder + ": " + base.error().message);
+    return kExitFailure;
+  }
+  out["base_model"]["build_ms"] = base_timer.elapsed_ms();
+  for (const vdfes::ComponentMesh& cm : base->components) {
+    double gap = 0;
+    for (const vdfes::Attachment& a : cm.attachment) gap = std::max(gap, a.gap);
+    out["base_model"]["components"][cm.name] = {
+        {"vertices", cm.mesh.vertices.size()},
+        {"triangles", cm.mesh.triangles.size()},
+        {"smallest_angle_deg", vdfes::smallest_angle_deg(cm.mesh)},
+        {"share_below_10_deg", vdfes::thin_share(cm.mesh, 10)},
+        {"largest_gap_to_parent", gap}};
+  }
+
+  // The key deformations: per key view (drawn or mirrored) each stroke's
+  // two-way distance, the undeformed base model's and the key's.
+  for (const double lat : c.latitudes_deg)
+    for (const double lon : c.longitudes_deg) {
+      const vdfes::View view{lat, lon};
+      const auto strokes = vdfes::strokes_at(*sketches, sketches->sets.front(), view);
+      if (strokes.empty()) continue;
+      const Stopwatch key_timer;
+      const vdfes::KeyPose pose = vdfes::key_deformation(*base, *sketches, strokes, view);
+      const double key_ms = key_timer.elapsed_ms();
+      const auto before = vdfes::reproduction(*base, vdfes::undeformed(*base, view), strokes, px);
+      const auto after = vdfes::reproduction(*base, pose, strokes, px);
+      char label[48];
+      std::snprintf(label, sizeof label, "lat=%g lon=%g", lat, lon);
+      nlohmann::ordered_json j;
+      j["build_ms"] = key_ms;
+      j["folded_triangles"] = vdfes::folded_triangles(*base, pose);
+      for (std::size_t i = 0; i < after.size() && i < before.size(); ++i)
+        j["strokes"][after[i].label] = {
+            {"base_px", {before[i].mean_px, before[i].p95_px, before[i].max_px}},
+            {"key_px", {after[i].mean_px, after[i].p95_px, after[i].max_px}}};
+      out["key_views"][label] = j;
+    }
   std::printf("%s\n", out.dump(1).c_str());
   return kExitOk;
 }

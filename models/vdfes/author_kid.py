@@ -263,7 +263,8 @@ def features(expression):
         f.append((f"brow_{side}", "outline", True,
                   surface_loop(s * (eye_t - 1), 18 + raise_deg, 11, 4, 0.02, n=24, shape=crescent)))
     # The nose: a base ring on the skull and its profile in the mid plane.
-    f.append(("nose", "base", True, surface_loop(0, -11, 4.5, 3.2, 0.0, n=16)))
+    # Its front outline spans the heights where the profile leaves the skull.
+    f.append(("nose", "base", True, surface_loop(0, -10.5, 4.5, 4.5, 0.0, n=16)))
     top, _ = on_ellipsoid(SKULL, 0, -6)
     bottom, _ = on_ellipsoid(SKULL, 0, -15)
     tip = (0.0, -0.2, top[2] + 0.17)

@@ -1,5 +1,6 @@
 // The shipped kid (models/vdfes/kid) as far as the builder goes: its
-// sketches, its closed components' fitted meshes and every feature curve,
+// sketches, its base model, its closed components' fitted meshes and every
+// feature curve,
 // built once per test binary. A failure fails the calling test and leaves
 // the parts not built empty.
 #pragma once
@@ -9,6 +10,7 @@
 #include <map>
 #include <string>
 
+#include "avatar/vdfes/build/base_model.hpp"
 #include "avatar/vdfes/build/closed_surface.hpp"
 #include "avatar/vdfes/build/feature_curves.hpp"
 #include "avatar/vdfes/build/sketch.hpp"
@@ -20,6 +22,7 @@ struct KidModel {
   toonface::vdfes::Sketches sketches;
   std::map<std::string, toonface::vdfes::Mesh> closed;  // fitted, by component
   std::map<std::string, toonface::vdfes::FeatureCurve> curves;
+  toonface::vdfes::BaseModel base;  // every component's mesh
 };
 
 inline std::filesystem::path kid_folder() {
@@ -33,12 +36,14 @@ inline const KidModel& kid_model() {
     EXPECT_TRUE(sketches.ok()) << sketches.error().message;
     if (!sketches.ok()) return k;
     k.sketches = std::move(sketches).value();
-    for (const auto& c : k.sketches.character.components) {
-      if (c.type != toonface::vdfes::ComponentType::kClosed) continue;
-      auto built = toonface::vdfes::build_closed_component(k.sketches, c.name);
-      EXPECT_TRUE(built.ok()) << built.error().message;
-      if (built.ok()) k.closed[c.name] = built->fitted;
-    }
+    auto base = toonface::vdfes::build_base_model(k.sketches);
+    EXPECT_TRUE(base.ok()) << base.error().message;
+    if (!base.ok()) return k;
+    k.base = std::move(base).value();
+    for (const auto& c : k.sketches.character.components)
+      if (c.type == toonface::vdfes::ComponentType::kClosed)
+        k.closed[c.name] =
+            k.base.components[static_cast<std::size_t>(k.base.index_of(c.name))].mesh;
     auto curves = toonface::vdfes::feature_curves(k.sketches, k.closed);
     EXPECT_TRUE(curves.ok()) << curves.error().message;
     if (curves.ok()) k.curves = std::move(curves).value();

@@ -57,7 +57,7 @@ TEST(Patch, AnEllipsesPatchIsOneDiscWithItsBoundaryOnTheLoopFacingOut) {
                                          patch->vertices[static_cast<std::size_t>(t[0])]);
     EXPECT_GT(n.z(), 0);
   }
-  EXPECT_GT(smallest_angle_deg(*patch), 8.0);  // a fan of 20 about the centre
+  EXPECT_GT(smallest_angle_deg(*patch), 18.0);  // refined, smoothed
 }
 
 TEST(Patch, ACrescentIsTriangulatedWithoutItsCentreAndADecalLiesOnItsParent) {
@@ -106,16 +106,23 @@ TEST(KidPatches, EveryPatchIsADiscOnItsBoundary) {
     ASSERT_TRUE(patch.ok()) << name << ": " << patch.error().message;
     EXPECT_EQ(euler(*patch), 1) << name;
     EXPECT_EQ(boundary_loops(*patch).size(), 1u) << name;
-    // A loop its centre sees whole is a fan: no sliver. The crescents (brows,
-    // lids), the mouth's lens and the fringe end in sharp corners and are
-    // ear-clipped without interior points: thin triangles there (0.7-3.8
-    // deg, docs/vdfes.md), the design's interior points not added yet.
-    const bool fan =
-        name.starts_with("eye") || name.starts_with("pupil") || name.starts_with("ear");
-    EXPECT_GT(smallest_angle_deg(*patch), fan ? 12.0 : 0.5) << name;
-    std::printf("[ figures  ] %s: %zu vertices, %zu triangles, smallest angle %.1f deg\n",
-                name.c_str(), patch->vertices.size(), patch->triangles.size(),
-                smallest_angle_deg(*patch));
+    // Interior points where triangles were thin, tangential smoothing after
+    // the butterfly, slivers collapsed: the eyes, pupils, ears and the mouth
+    // keep every angle above 18 deg (before the interior points: the mouth
+    // 3.8). A crescent's tips (brows, lids) are as sharp as drawn (a lid's
+    // 3.7 deg): the thin triangles stay there (5% of a lid below 10 deg,
+    // 0.3% of a brow).
+    const bool round =
+        !name.starts_with("brow") && !name.starts_with("lid") && !name.starts_with("fringe");
+    const double smallest = smallest_angle_deg(*patch), thin = thin_share(*patch, 10);
+    if (round) {
+      EXPECT_GT(smallest, 18.0) << name;
+    }
+    EXPECT_LT(thin, name.starts_with("lid") ? 0.06 : 0.01) << name;
+    EXPECT_GT(smallest, name.starts_with("lid") ? 3.0 : 4.0) << name;
+    std::printf(
+        "[ figures  ] %s: %zu vertices, %zu triangles, smallest angle %.1f deg, %.1f%% below 10\n",
+        name.c_str(), patch->vertices.size(), patch->triangles.size(), smallest, 100 * thin);
     ++patches;
   }
   EXPECT_EQ(patches, 12);  // eyes, pupils, lids, brows, ears, mouth, fringe

@@ -20,16 +20,6 @@ namespace {
 
 using Eigen::Vector3d;
 
-Vector3d view_of(const Vector3d& p, View v) {
-  const Point3 q = to_view({p.x(), p.y(), p.z()}, v.latitude_deg, v.longitude_deg);
-  return {q.x, q.y, q.z};
-}
-
-Vector3d world_of(const Vector3d& q, View v) {
-  const Point3 p = from_view({q.x(), q.y(), q.z()}, v.latitude_deg, v.longitude_deg);
-  return {p.x, p.y, p.z};
-}
-
 // The outermost crossings of the loop with the horizontal line at y.
 std::optional<std::pair<double, double>> crossings(const std::vector<Point2>& loop, double y) {
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
@@ -44,48 +34,6 @@ std::optional<std::pair<double, double>> crossings(const std::vector<Point2>& lo
   }
   if (found < 2 || hi - lo <= 0) return std::nullopt;
   return std::pair{lo, hi};
-}
-
-// The uniform Laplacian: (Du V)_i = v_i - the mean of its neighbours.
-Eigen::SparseMatrix<double> uniform_laplacian(const Mesh& mesh) {
-  const int n = static_cast<int>(mesh.vertices.size());
-  std::vector<std::set<int>> neighbours(static_cast<std::size_t>(n));
-  for (const auto& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) {
-      neighbours[static_cast<std::size_t>(t[k])].insert(t[(k + 1) % 3]);
-      neighbours[static_cast<std::size_t>(t[(k + 1) % 3])].insert(t[k]);
-    }
-  std::vector<Eigen::Triplet<double>> entries;
-  for (int i = 0; i < n; ++i) {
-    const auto& nb = neighbours[static_cast<std::size_t>(i)];
-    entries.emplace_back(i, i, 1.0);
-    for (int j : nb) entries.emplace_back(i, j, -1.0 / static_cast<double>(nb.size()));
-  }
-  Eigen::SparseMatrix<double> d(n, n);
-  d.setFromTriplets(entries.begin(), entries.end());
-  return d;
-}
-
-// The vertices on the contour at the view: on an edge whose two faces face
-// opposite ways.
-std::vector<int> contour_vertices(const Mesh& mesh, View view) {
-  std::vector<Vector3d> q;
-  for (const Vector3d& v : mesh.vertices) q.push_back(view_of(v, view));
-  std::map<std::pair<int, int>, std::vector<double>> edge_faces;
-  for (const auto& t : mesh.triangles) {
-    const double nz =
-        (q[static_cast<std::size_t>(t[1])] - q[static_cast<std::size_t>(t[0])])
-            .cross(q[static_cast<std::size_t>(t[2])] - q[static_cast<std::size_t>(t[0])])
-            .z();
-    for (int k = 0; k < 3; ++k) {
-      const int a = t[k], b = t[(k + 1) % 3];
-      edge_faces[{std::min(a, b), std::max(a, b)}].push_back(nz);
-    }
-  }
-  std::set<int> out;
-  for (const auto& [edge, nz] : edge_faces)
-    if (nz.size() == 2 && nz[0] * nz[1] <= 0) out.insert(edge.first), out.insert(edge.second);
-  return {out.begin(), out.end()};
 }
 
 }  // namespace
@@ -177,14 +125,8 @@ Result<Mesh> inflate_quarter_ovals(const std::vector<Point2>& front,
 
 Mesh fit_silhouettes(const Mesh& rough, const std::vector<DrawnSilhouette>& drawn,
                      const SolverWeights& weights, double px_per_unit, FitReport* report) {
-  const int n = static_cast<int>(rough.vertices.size());
-  const Eigen::SparseMatrix<double> du = uniform_laplacian(rough);
-  Eigen::MatrixXd v(n, 3);
-  for (int i = 0; i < n; ++i) v.row(i) = rough.vertices[static_cast<std::size_t>(i)].transpose();
-  const Eigen::MatrixXd l0 = du * v;  // the rough mesh's detail, kept
-  const Eigen::SparseMatrix<double> dtd = du.transpose() * du;
+  LaplacianFit fit(rough);
   constexpr double kKeep = 1e-4;  // |V - V_prev|^2: positive definite always
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
   Mesh out = rough;
   const int iterations = std::max(1, weights.iterations);
   if (report) *report = {iterations, {}};
@@ -192,47 +134,22 @@ Mesh fit_silhouettes(const Mesh& rough, const std::vector<DrawnSilhouette>& draw
     // wl = 1 throughout (docs/vdfes.md): the design's wl rising from 0 let
     // the first iterations flatten the hair's cut into 16 folded triangles.
     const double wl = 1.0;
-    std::vector<double> diagonal(static_cast<std::size_t>(n), kKeep);
-    Eigen::MatrixXd rhs = wl * (du.transpose() * l0) + kKeep * v;
-    int pulled = 0;
+    std::vector<LaplacianFit::Pull> pulls;
     for (const DrawnSilhouette& d : drawn) {
-      std::vector<int> contour = contour_vertices(out, d.view);
-      std::vector<Vector3d> q;
-      for (int i : contour) q.push_back(view_of(out.vertices[static_cast<std::size_t>(i)], d.view));
       // Each contour vertex is pulled to the closest point of the drawn
       // loop, within 8 px (see docs/vdfes.md: the design matched samples to
       // vertices, which pulls a vertex along the outline when samples are
       // denser than the contour).
-      const double reach = 8.0 / px_per_unit;
-      for (std::size_t k = 0; k < contour.size(); ++k) {
-        const Point2 p{q[k].x(), q[k].y()};
-        double best_d = reach;
-        std::optional<Point2> best;
-        for (std::size_t e = 0; e < d.loop.size(); ++e) {
-          const Point2 a = d.loop[e], b = d.loop[(e + 1) % d.loop.size()];
-          const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
-          const double t =
-              len2 > 0 ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / len2, 0.0, 1.0) : 0.0;
-          const Point2 c{a.x + dx * t, a.y + dy * t};
-          const double dist = std::hypot(c.x - p.x, c.y - p.y);
-          if (dist < best_d) best_d = dist, best = c;
-        }
-        if (!best) continue;
-        const int vi = contour[k];
-        const Vector3d target = world_of({best->x, best->y, q[k].z()}, d.view);
-        diagonal[static_cast<std::size_t>(vi)] += weights.constraint;
-        rhs.row(vi) += weights.constraint * target.transpose();
-        ++pulled;
+      for (int vi : contour_vertices(out, d.view)) {
+        const Vector3d q = view_of(out.vertices[static_cast<std::size_t>(vi)], d.view);
+        const auto c = closest_on_polyline(d.loop, true, {q.x(), q.y()});
+        if (!c || c->distance * px_per_unit >= 8.0) continue;
+        pulls.push_back(
+            {vi, world_of({c->point.x, c->point.y, q.z()}, d.view), weights.constraint});
       }
     }
-    Eigen::SparseMatrix<double> a = dtd;
-    for (int i = 0; i < n; ++i) a.coeffRef(i, i) += diagonal[static_cast<std::size_t>(i)];
-    if (it == 0) solver.analyzePattern(a);
-    solver.factorize(a);
-    TOONFACE_CHECK(solver.info() == Eigen::Success, "fit_silhouettes(): the system is not SPD");
-    v = solver.solve(rhs);
-    for (int i = 0; i < n; ++i) out.vertices[static_cast<std::size_t>(i)] = v.row(i).transpose();
-    if (report) report->constrained.push_back(pulled);
+    out.vertices = fit.solve(rough.vertices, wl, pulls, out.vertices, kKeep);
+    if (report) report->constrained.push_back(static_cast<int>(pulls.size()));
   }
   return out;
 }

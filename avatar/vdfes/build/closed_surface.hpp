@@ -9,16 +9,12 @@
 #include <vector>
 
 #include "avatar/vdfes/build/character.hpp"
+#include "avatar/vdfes/build/mesh.hpp"
 #include "avatar/vdfes/build/sketch.hpp"
 #include "avatar/vdfes/build/svg.hpp"
 #include "common/result.hpp"
 
 namespace toonface::vdfes {
-
-struct Mesh {
-  std::vector<Eigen::Vector3d> vertices;      // head units
-  std::vector<std::array<int, 3>> triangles;  // counter-clockwise seen from outside
-};
 
 // One drawn silhouette: the loop in the view's image plane (head units).
 struct DrawnSilhouette {

@@ -18,6 +18,10 @@ std::optional<double> front_depth(const Mesh& surface, Point2 xy) {
     const Eigen::Vector3d& a = surface.vertices[static_cast<std::size_t>(t[0])];
     const Eigen::Vector3d& b = surface.vertices[static_cast<std::size_t>(t[1])];
     const Eigen::Vector3d& c = surface.vertices[static_cast<std::size_t>(t[2])];
+    // Most triangles are nowhere near the ray: their box first.
+    if (xy.x < std::min({a.x(), b.x(), c.x()}) || xy.x > std::max({a.x(), b.x(), c.x()}) ||
+        xy.y < std::min({a.y(), b.y(), c.y()}) || xy.y > std::max({a.y(), b.y(), c.y()}))
+      continue;
     const double det = (b.y() - c.y()) * (a.x() - c.x()) + (c.x() - b.x()) * (a.y() - c.y());
     // Only triangles facing the viewer, and not edge-on: at the hair's flat
     // cut a ray can cross nothing but a nearly horizontal triangle of the

@@ -17,9 +17,13 @@
 namespace toonface::vdfes {
 
 struct PatchSettings {
-  int boundary_points = 16;  // the loop resampled to at least this many (12-16)
-  double max_edge = 0.08;    // ... and more where an edge would be longer (head units)
-  int levels = 2;            // modified butterfly levels
+  int boundary_points = 16;   // the loop resampled to at least this many (12-16)
+  double max_edge = 0.08;     // ... and more where an edge would be longer (head units)
+  int levels = 2;             // modified butterfly levels
+  double min_angle_deg = 20;  // interior points until no triangle is thinner (sharp corners aside)
+  int smoothing_rounds = 20;
+  double collapse_below_deg = 3;  // triangles still thinner lose their shortest edge // in-plane
+                                  // Laplacian smoothing of the interior after subdivision
 };
 
 // A point's depth on the parent (front_depth() of its mesh plus the decal's
@@ -39,5 +43,8 @@ std::vector<std::vector<int>> boundary_loops(const Mesh& mesh);
 
 // The smallest angle of any triangle, degrees: how thin the thinnest is.
 double smallest_angle_deg(const Mesh& mesh);
+
+// The share of triangles whose smallest angle is below `angle_deg`.
+double thin_share(const Mesh& mesh, double angle_deg);
 
 }  // namespace toonface::vdfes
