@@ -6,6 +6,7 @@
 #include <numbers>
 #include <set>
 
+#include "avatar/vdfes/model.hpp"
 #include "common/json_file.hpp"
 #include "common/json_reader.hpp"
 
@@ -721,13 +722,7 @@ Part parse_part(const Rig& rig, const Json& spec, const std::string& origin,
 }
 
 void parse_params(Rig& rig, const Json* declared, const std::string& origin) {
-  const ParamRange defaults[kStandardParamCount] = {
-      {"yaw", -45, 45, 0},     {"pitch", -30, 30, 0},   {"roll", -90, 90, 0},
-      {"eye_open_l", 0, 1, 1}, {"eye_open_r", 0, 1, 1}, {"brow_l", 0, 1, 0},
-      {"brow_r", 0, 1, 0},     {"mouth_open", 0, 1, 0}, {"mouth_wide", -1, 1, 0},
-      {"smile", 0, 1, 0},      {"gaze_x", -1, 1, 0},    {"gaze_y", -1, 1, 0},
-      {"breath", 0, 1, 0}};
-  rig.params.assign(std::begin(defaults), std::end(defaults));
+  rig.params = standard_params();
   if (declared == nullptr) return;
   if (!declared->is_object()) fail(origin + ": parameters: expected an object");
   for (const auto& [name, spec] : declared->items()) {
@@ -824,7 +819,31 @@ Result<Rig> parse_rig(std::string_view json_text, const std::string& origin) {
   return json_reader::run_reading(origin, [&] { return parse(root.value(), origin); });
 }
 
+std::vector<ParamRange> standard_params() {
+  return {{"yaw", -45, 45, 0},     {"pitch", -30, 30, 0},   {"roll", -90, 90, 0},
+          {"eye_open_l", 0, 1, 1}, {"eye_open_r", 0, 1, 1}, {"brow_l", 0, 1, 0},
+          {"brow_r", 0, 1, 0},     {"mouth_open", 0, 1, 0}, {"mouth_wide", -1, 1, 0},
+          {"smile", 0, 1, 0},      {"gaze_x", -1, 1, 0},    {"gaze_y", -1, 1, 0},
+          {"breath", 0, 1, 0}};
+}
+
 Result<Rig> load_rig(const std::string& path) {
+  if (path.ends_with(".vdfes")) {  // a premium rig: a built VDFES model
+    auto model = vdfes::read_model(path);
+    if (!model.ok()) return model.error();
+    Rig rig;
+    rig.name = model->character;
+    rig.origin = path;
+    rig.params = standard_params();
+    // The key grid bounds the shape, not the turn: beyond it the edge keys
+    // hold and the head still turns (design 2, "Key grid").
+    rig.params[kYaw] = {"yaw", -90, 90, 0};
+    rig.params[kPitch] = {"pitch", -45, 45, 0};
+    rig.max_yaw_deg = 90;
+    rig.max_pitch_deg = 45;
+    rig.premium = std::make_shared<const vdfes::Model>(std::move(model).value());
+    return rig;
+  }
   Result<std::string> text = read_regular_file(path, kMaxRigBytes, "rig file");
   if (!text.ok()) return text.error();
   return parse_rig(text.value(), path);

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -14,6 +15,10 @@
 
 #include "avatar/geometry.hpp"
 #include "common/result.hpp"
+
+namespace toonface::vdfes {
+struct Model;
+}
 
 namespace toonface::avatar {
 
@@ -127,6 +132,10 @@ struct Part {
 };
 
 struct Rig {
+  // A premium rig (a built VDFES model, docs/vdfes.md): set, and `parts`
+  // empty; the renderer draws the model instead. Shared, immutable: a rig is
+  // copied between threads and the model is a megabyte.
+  std::shared_ptr<const vdfes::Model> premium;
   std::string name;
   std::string origin;              // the file it came from
   std::vector<ParamRange> params;  // kStandardParamNames first, then free ones
@@ -148,7 +157,11 @@ struct Rig {
 // non-finite values, self-intersecting outlines, blendshape vertex counts
 // that differ from B0), bad colours and missing or cyclic clip targets.
 // Never aborts on bad input. Thread-safe (no shared state).
+// A path ending in ".vdfes" is a premium rig: vdfes::read_model()'s model
+// with the standard parameters (yaw -90..90, pitch -45..45).
 Result<Rig> load_rig(const std::string& path);
+// The standard parameters' ranges, kStandardParamNames order.
+std::vector<ParamRange> standard_params();
 Result<Rig> parse_rig(std::string_view json_text, const std::string& origin);
 
 // The rig file shipped as `name` ("kid", "cat") in the source tree's

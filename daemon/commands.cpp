@@ -550,9 +550,7 @@ int run_render(const RenderArgs& args) {
     return kExitUsage;
   }
   // A bare name is one of the shipped rigs, as in the config's avatar.rig.
-  std::string rig_path = args.rig.empty() ? "kid" : args.rig;
-  if (rig_path.find('/') == std::string::npos && !rig_path.ends_with(".json"))
-    rig_path = (fs::path(default_models_dir()) / "rigs" / (rig_path + ".json")).string();
+  const std::string rig_path = rig_file(args.rig.empty() ? "kid" : args.rig);
   auto rig = avatar::load_rig(rig_path);
   if (!rig.ok()) {
     print_error(rig.error().message);

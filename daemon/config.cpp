@@ -272,6 +272,17 @@ std::optional<std::string> build_tree_source_dir() {
   return std::string(TOONFACE_SOURCE_DIR);
 }
 
+std::string rig_file(const std::string& setting) {
+  if (setting.find('/') != std::string::npos || setting.ends_with(".json") ||
+      setting.ends_with(".vdfes"))
+    return setting;
+  const fs::path rigs = fs::path(default_models_dir()) / "rigs";
+  const fs::path flat = rigs / (setting + ".json"), premium = rigs / (setting + ".vdfes");
+  std::error_code ec;
+  if (!fs::exists(flat, ec) && fs::exists(premium, ec)) return premium.string();
+  return flat.string();
+}
+
 std::string default_models_dir() {
   if (const char* env = std::getenv("TOONFACE_MODELS"); env != nullptr && *env != '\0') return env;
   std::error_code ec;
@@ -429,8 +440,7 @@ Result<LoadedConfig> validate_config(Config config, const std::string& origin) {
   if (av.is_portrait()) {
     if (auto bad = check_portrait(av.portrait, origin)) return *bad;
   } else {
-    if (av.rig.find('/') == std::string::npos && !av.rig.ends_with(".json"))
-      av.rig = (fs::path(default_models_dir()) / "rigs" / (av.rig + ".json")).string();
+    av.rig = rig_file(av.rig);
     if (auto bad = unreadable_file(av.rig, kMaxRigBytes, "rig file"))
       return Error{key_error(origin, "avatar.rig", *bad)};
   }
@@ -560,7 +570,8 @@ Result<LoadedConfig> parse_config(const std::string& toml_text, const std::strin
   config.tracker.pdm_model_path = resolve(config.tracker.pdm_model_path, base_dir);
   config.tracker.face3d_model_path = resolve(config.tracker.face3d_model_path, base_dir);
   config.tracker.box_mapping_path = resolve(config.tracker.box_mapping_path, base_dir);
-  if (config.avatar.rig.find('/') != std::string::npos || config.avatar.rig.ends_with(".json"))
+  if (config.avatar.rig.find('/') != std::string::npos || config.avatar.rig.ends_with(".json") ||
+      config.avatar.rig.ends_with(".vdfes"))
     config.avatar.rig = resolve(config.avatar.rig, base_dir);
   return validate_config(std::move(config), origin);
 }

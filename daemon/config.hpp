@@ -175,6 +175,12 @@ Result<LoadedConfig> validate_config(Config config, const std::string& origin);
 // checkout, even one still on disk.
 std::string default_models_dir();
 
+// The file a rig setting names: a path (with a '/' or ending in .json or
+// .vdfes) as it is; a bare name one of the shipped rigs in
+// default_models_dir()/rigs/: NAME.json (a 2.5D rig), else NAME.vdfes when
+// that exists (a premium rig, docs/vdfes.md).
+std::string rig_file(const std::string& setting);
+
 // The checkout this executable was built from, when it runs from that
 // checkout's build folder; nullopt for an installed copy.
 std::optional<std::string> build_tree_source_dir();

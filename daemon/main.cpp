@@ -219,6 +219,12 @@ int main(int argc, char** argv) {
   auto* vdfes_check_cmd = vdfes_cmd->add_subcommand(
       "check", "Build the character's base model and print its fidelity measures (JSON)");
   vdfes_check_cmd->add_option("FOLDER", vdfes_check.folder, "The character's folder")->required();
+  td::VdfesBuildArgs vdfes_build;
+  auto* vdfes_build_cmd = vdfes_cmd->add_subcommand(
+      "build", "Build the character's premium model file (byte-identical for the same sources)");
+  vdfes_build_cmd->add_option("FOLDER", vdfes_build.folder, "The character's folder")->required();
+  vdfes_build_cmd->add_option("-o,--output", vdfes_build.output,
+                              "The model file (default: NAME.vdfes beside the folder)");
 
   td::TrainPortraitStatsArgs train_portrait_stats;
   auto* train_portrait_stats_cmd = train_cmd->add_subcommand(
@@ -312,6 +318,7 @@ int main(int argc, char** argv) {
     if (*eval_cmd) return td::run_eval(eval);
     if (*vdfes_sketches_cmd) return td::run_vdfes_sketches(vdfes_sketches);
     if (*vdfes_check_cmd) return td::run_vdfes_check(vdfes_check);
+    if (*vdfes_build_cmd) return td::run_vdfes_build(vdfes_build);
     return td::kExitUsage;
   }();
   if (td::stop_requested()) {

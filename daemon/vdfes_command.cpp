@@ -11,9 +11,12 @@
 #include "avatar/vdfes/build/closed_surface.hpp"
 #include "avatar/vdfes/build/feature_curves.hpp"
 #include "avatar/vdfes/build/key_deformation.hpp"
+#include "avatar/vdfes/build/model_build.hpp"
 #include "avatar/vdfes/build/patch.hpp"
 #include "avatar/vdfes/build/sketch.hpp"
 #include "avatar/vdfes/build/truth.hpp"
+#include "common/file_write.hpp"
+#include "common/stats.hpp"
 #include "common/stopwatch.hpp"
 #include "daemon/commands.hpp"
 #include "daemon/logging.hpp"
@@ -159,6 +162,40 @@ int run_vdfes_check(const VdfesCheckArgs& args) {
       out["key_views"][label] = j;
     }
   std::printf("%s\n", out.dump(1).c_str());
+  return kExitOk;
+}
+
+int run_vdfes_build(const VdfesBuildArgs& args) {
+  const Stopwatch timer;
+  vdfes::ModelBuildReport report;
+  auto model = vdfes::build_model(args.folder, &report);
+  if (!model.ok()) {
+    print_error(model.error().message);
+    return kExitFailure;
+  }
+  std::string output = args.output;
+  if (output.empty()) {
+    const std::filesystem::path folder = std::filesystem::absolute(args.folder).lexically_normal();
+    const std::filesystem::path name =
+        folder.has_filename() ? folder.filename() : folder.parent_path().filename();
+    output = (folder.parent_path() / (name.string() + ".vdfes")).string();
+  }
+  const std::string bytes = vdfes::serialize_model(*model);
+  if (Status written = write_file_replacing(output, bytes, "VDFES model file"); !written) {
+    print_error(written.error().message);
+    return kExitFailure;
+  }
+  std::size_t triangles = 0;
+  for (const auto& c : model->components) triangles += c.triangles.size();
+  std::printf("%s: %s, %d vertices, %zu triangles, %zu key views, %zu actions, %zu bytes\n",
+              output.c_str(), model->character.c_str(), model->vertex_count, triangles,
+              model->keys.size(), model->actions.size(), bytes.size());
+  std::printf(
+      "build: base model %.0f ms; key view median %.0f ms (max %.0f); %zu action sets "
+      "%.0f ms each (median); %.1f s in all\n",
+      report.base_ms, median(report.key_ms),
+      *std::max_element(report.key_ms.begin(), report.key_ms.end()), report.action_ms.size(),
+      median(report.action_ms), timer.elapsed_ms() / 1000);
   return kExitOk;
 }
 

@@ -114,32 +114,44 @@ Result<BaseModel> build_base_model(const Sketches& sketches) {
     const auto it = curves->find(key);
     return it == curves->end() ? nullptr : &it->second;
   };
-  // The nearest closed ancestor and how many levels below it (a decal's offset).
-  const auto ground = [&](const Component& comp) -> std::pair<const Mesh*, int> {
-    int levels = 0;
+  // The nearest closed ancestor.
+  const auto ground = [&](const Component& comp) -> const Mesh* {
     const Component* a = &comp;
-    while (a->type != ComponentType::kClosed && !a->parent.empty())
-      a = character.find(a->parent), ++levels;
+    while (a->type != ComponentType::kClosed && !a->parent.empty()) a = character.find(a->parent);
     const auto it = closed.find(a->name);
-    return {it == closed.end() ? nullptr : &it->second, levels};
+    return it == closed.end() ? nullptr : &it->second;
   };
 
   // Every surface but the mirrored ones, then those (a partner may come later
   // in the template), then the model in the template's order.
+  // Of a symmetric character's mirror pair, the one the side view draws is
+  // built and the other is its mirror image, so the two pair vertex for
+  // vertex (a left action shape is its right one mirrored).
+  const SketchView* side = sketches.sets.front().at({0, 90});
+  const auto at_side = [&](const std::string& name) {
+    if (!side) return false;
+    for (const Stroke& s : side->strokes)
+      if (s.component == name) return true;
+    return false;
+  };
+  const auto mirrored_from_partner = [&](const Component& c) {
+    if (c.depth == DepthRule::kMirror) return true;
+    return character.symmetric && !c.mirror.empty() && at_side(c.mirror) && !at_side(c.name);
+  };
   std::map<std::string, Mesh> meshes;
   for (const Component& c : character.components) {
     const std::string who = "component '" + c.name + "': ";
     if (c.type == ComponentType::kClosed) {
       meshes[c.name] = closed.at(c.name);
-    } else if (c.depth == DepthRule::kMirror) {
+    } else if (mirrored_from_partner(c)) {
       continue;
     } else if (c.type == ComponentType::kPatch) {
       const FeatureCurve* outline = curve(c.name + ".outline");
       if (!outline) return Error{who + "no outline to build its patch in"};
       DepthOnParent on_parent;
-      const auto [surface, levels] = ground(c);
+      const Mesh* surface = ground(c);
       if (c.depth == DepthRule::kSurface && surface) {
-        const double offset = 0.01 * levels;
+        const double offset = decal_offset(character, c);
         on_parent = [surface, offset](double x, double y) -> std::optional<double> {
           const auto z = front_depth(*surface, {x, y});
           if (!z) return std::nullopt;
@@ -152,7 +164,7 @@ Result<BaseModel> build_base_model(const Sketches& sketches) {
     } else if (c.type == ComponentType::kExtrude) {
       const FeatureCurve* base = curve(c.name + ".base");
       const FeatureCurve* profile = curve(c.name + ".profile");
-      const auto [surface, levels] = ground(c);
+      const Mesh* surface = ground(c);
       if (!base || !profile || !surface)
         return Error{who + "an extrusion needs a base, a profile and a parent"};
       auto nose = extrude_from_profile(base->points, profile->points, *surface);
@@ -163,7 +175,7 @@ Result<BaseModel> build_base_model(const Sketches& sketches) {
     }
   }
   for (const Component& c : character.components) {
-    if (c.type == ComponentType::kClosed || c.depth != DepthRule::kMirror) continue;
+    if (c.type == ComponentType::kClosed || !mirrored_from_partner(c)) continue;
     const auto partner = meshes.find(c.mirror);
     if (partner == meshes.end())
       return Error{"component '" + c.name + "': its mirror '" + c.mirror + "' is not built"};

@@ -43,8 +43,10 @@ struct BaseModel {
 //   interior on its nearest closed ancestor (0.01 head units out per level,
 //   as its boundary);
 // - extrude: extrude_from_profile() of its base and profile over the parent;
-// - mirror: the mirror image of its partner's mesh (the same vertex order,
-//   the triangles turned), so the two are built alike;
+// - mirror (and, for a symmetric character, the partner the side view does
+//   not draw: eye_l of eye_r): the mirror image of its partner's mesh (the
+//   same vertex order, the triangles turned), so the two pair vertex for
+//   vertex;
 // and every vertex of a component with a parent attached to the parent's
 // mesh. Errors name the component. Any thread.
 Result<BaseModel> build_base_model(const Sketches& sketches);

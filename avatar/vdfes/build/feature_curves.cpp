@@ -8,6 +8,8 @@
 #include <limits>
 #include <string>
 
+#include "common/check.hpp"
+
 namespace toonface::vdfes {
 
 std::optional<double> front_depth(const Mesh& surface, Point2 xy) {
@@ -164,26 +166,44 @@ std::optional<std::vector<Eigen::Vector3d>> profiled_loop(const std::vector<Poin
 
 }  // namespace
 
+double decal_offset(const CharacterTemplate& character, const Component& component) {
+  int levels = 0;
+  const Component* a = &component;
+  while (a->type != ComponentType::kClosed && !a->parent.empty()) {
+    a = character.find(a->parent);
+    TOONFACE_CHECK(a != nullptr, "decal_offset(): a component of the character");
+    ++levels;
+  }
+  // Decals on one patch overlap it and each other (a pupil and a lid on an
+  // eye); those on a closed surface lie side by side.
+  int earlier = 0;
+  const Component* parent = character.find(component.parent);
+  if (parent && parent->type != ComponentType::kClosed)
+    for (const Component& sibling : character.components) {
+      if (sibling.name == component.name) break;
+      earlier += sibling.parent == component.parent;
+    }
+  return 0.01 * levels + 0.005 * earlier;
+}
+
 Result<std::map<std::string, FeatureCurve>> feature_curves(
     const Sketches& sketches, const std::map<std::string, Mesh>& closed) {
   const CharacterTemplate& c = sketches.character;
   const SketchView& front = *sketches.sets.front().at({0, 0});
   const SketchView& side = *sketches.sets.front().at({0, 90});
   std::map<std::string, FeatureCurve> out;
-  // The surface of the nearest closed ancestor, and how many levels below it.
-  const auto ground = [&](const Component& comp) -> std::pair<const Mesh*, int> {
-    int levels = 0;
+  // The surface of the nearest closed ancestor.
+  const auto ground = [&](const Component& comp) -> const Mesh* {
     const Component* a = &comp;
-    while (a->type != ComponentType::kClosed && !a->parent.empty()) a = c.find(a->parent), ++levels;
+    while (a->type != ComponentType::kClosed && !a->parent.empty()) a = c.find(a->parent);
     const auto mesh = closed.find(a->name);
-    return {a->type == ComponentType::kClosed && mesh != closed.end() ? &mesh->second : nullptr,
-            levels};
+    return a->type == ComponentType::kClosed && mesh != closed.end() ? &mesh->second : nullptr;
   };
   // An extrusion's base is on its parent (no offset): the nose grows out of it.
   const auto lifted = [&](const Component& comp, const Stroke& stroke) -> Result<FeatureCurve> {
-    const auto [mesh, levels] = ground(comp);
+    const Mesh* mesh = ground(comp);
     if (!mesh) return Error{"component '" + comp.name + "': no closed ancestor to lie on"};
-    const double offset = comp.type == ComponentType::kExtrude ? 0.0 : 0.01 * levels;
+    const double offset = comp.type == ComponentType::kExtrude ? 0.0 : decal_offset(c, comp);
     auto points = lift_onto_surface(stroke.points, *mesh, offset);
     if (!points.ok()) return Error{"component '" + comp.name + "': " + points.error().message};
     return FeatureCurve{std::move(points).value(), stroke.closed};

@@ -30,6 +30,13 @@ std::optional<double> front_depth(const Mesh& surface, Point2 xy);
 Result<std::vector<Eigen::Vector3d>> lift_onto_surface(const std::vector<Point2>& front,
                                                        const Mesh& surface, double offset);
 
+// How far a decal stands out of its nearest closed ancestor, head units:
+// 0.01 per level below it, and on a patch (whose decals overlap) 0.005
+// more per earlier sibling (the template lists them back to front: an
+// eye's lid over its pupil, not at its depth). Requires a component of
+// `character`.
+double decal_offset(const CharacterTemplate& character, const Component& component);
+
 // The mirror image about x = 0 (a symmetric character's partner), in
 // reverse order so that a loop keeps its winding. Any thread.
 std::vector<Eigen::Vector3d> mirrored(const std::vector<Eigen::Vector3d>& curve);

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <set>
 
+#include "avatar/vdfes/build/feature_curves.hpp"
 #include "common/check.hpp"
 #include "common/stats.hpp"
 
@@ -259,7 +260,8 @@ KeyPose key_deformation(const BaseModel& base, const Sketches& sketches,
               const int i = cm.boundary[k];
               if (!visible.contains(i)) continue;
               const Vector3d q = view_of(v[static_cast<std::size_t>(i)], view);
-              if ((targets[k] - Vector2d(q.x(), q.y())).norm() >= 2 * reach) continue;
+              // No reach: the match is along the whole loop, not the nearest
+              // point (a lid closing moves its lower edge 30 px).
               pulls.push_back({i, world_of({targets[k].x(), targets[k].y(), q.z()}, view),
                                comp->solver.constraint});
             }
@@ -270,6 +272,28 @@ KeyPose key_deformation(const BaseModel& base, const Sketches& sketches,
         }
         if (pulls.empty()) break;
         v = solver.solve(aligned, comp->solver.laplacian, pulls, v, 1e-4);
+      }
+      // A decal stays on its parent: moved in the image plane, it kept its
+      // depth, and stretched over a bulge (a lid closing over its eye) it
+      // went under it. Each vertex goes back to the parent's surface along
+      // the view ray, at its offset, when it went under it.
+      if (comp->depth == DepthRule::kSurface && cm.parent >= 0) {
+        const ComponentMesh& parent = base.components[static_cast<std::size_t>(cm.parent)];
+        const Component* pc = sketches.character.find(parent.name);
+        const double offset =
+            decal_offset(sketches.character, *comp) -
+            (pc->type == ComponentType::kClosed ? 0.0 : decal_offset(sketches.character, *pc));
+        std::vector<Vector3d> surface;
+        for (const Vector3d& p : pose.vertices[static_cast<std::size_t>(cm.parent)])
+          surface.push_back(view_of(p, view));
+        for (Vector3d& p : v) {
+          Vector3d q = view_of(p, view);
+          const auto z = front_depth(Mesh{surface, parent.mesh.triangles}, {q.x(), q.y()});
+          if (z && q.z() < *z + offset) {  // under it: out to it, never in
+            q.z() = *z + offset;
+            p = world_of(q, view);
+          }
+        }
       }
     }
     pose.vertices.push_back(v);
