@@ -121,8 +121,12 @@ AnyScene scene_for(Rig rig, const RenderSettings& settings) {
     const FrameLayout layout = layout_for(settings.width_px, settings.height_px);
     // Ink 2 px wide at a 480 px frame height, in proportion elsewhere.
     const double ink_px = std::max(1.0, 2.0 * settings.height_px / 480.0);
+    std::array<std::uint8_t, 4> ink{};
+    for (std::size_t k = 0; k < 3; ++k)
+      ink[k] = static_cast<std::uint8_t>(std::clamp(settings.ink_rgb[k], 0, 255));
+    ink[3] = 255;
     return vdfes::PremiumScene(
-        rig.premium, {layout.px_per_unit, layout.centre_x_px, layout.centre_y_px}, ink_px);
+        rig.premium, {layout.px_per_unit, layout.centre_x_px, layout.centre_y_px}, ink_px, ink);
   }
   return SceneBuilder(std::move(rig), settings.width_px, settings.height_px, settings.antialias);
 }

@@ -21,6 +21,8 @@ struct RenderSettings {
   bool antialias = true;
   // The rig file; empty: the built-in "kid" (builtin_rig_path()).
   std::string rig_path;
+  // A premium rig's ink (its outlines), RGB 0..255: the sketches' brown-black.
+  std::array<int, 3> ink_rgb = {0x3a, 0x2a, 0x24};
 };
 
 // Owns an OSMesa context. Not thread-safe: create, render and destroy on the

@@ -104,8 +104,8 @@ std::string serialize_model(const Model& model) {
   for (const ModelAction& a : model.actions)
     h["actions"].push_back(
         {{"name", a.name}, {"components", a.components}, {"vertices", a.vertices.size()}});
-  h["provenance"] = nlohmann::ordered_json::object();
-  for (const auto& [file, hash] : model.provenance) h["provenance"][file] = hash;
+  h["provenance"] = nlohmann::ordered_json::array();  // in the order given
+  for (const auto& [file, hash] : model.provenance) h["provenance"].push_back({file, hash});
   std::string header = h.dump();
   header.append((4 - header.size() % 4) % 4, ' ');  // the arrays 4-byte aligned
 
@@ -243,10 +243,11 @@ Result<Model> parse_model(std::string_view bytes, const std::string& origin) {
       m.actions.push_back(std::move(ma));
     }
     const auto& provenance = field(h, "provenance", origin);
-    if (!provenance.is_object()) fail(origin + ": provenance: expected an object");
-    for (const auto& [file, hash] : provenance.items()) {
-      if (!hash.is_string()) fail(origin + ": provenance." + file + ": expected a string");
-      m.provenance.emplace_back(file, hash.get<std::string>());
+    if (!provenance.is_array()) fail(origin + ": provenance: expected [file, hash] pairs");
+    for (const auto& entry : provenance) {
+      if (!entry.is_array() || entry.size() != 2 || !entry[0].is_string() || !entry[1].is_string())
+        fail(origin + ": provenance: expected [file, hash] pairs");
+      m.provenance.emplace_back(entry[0].get<std::string>(), entry[1].get<std::string>());
     }
 
     // The arrays, each checked against the counts.

@@ -12,7 +12,6 @@
 namespace toonface::vdfes {
 namespace {
 
-constexpr std::array<std::uint8_t, 4> kInk = {0x3a, 0x2a, 0x24, 0xff};  // the sketches' ink
 // Head units toward the viewer (in depth units): less than the 0.005 between
 // overlapping decals, or a pupil's outline shows through the lid closed over it.
 constexpr float kInkDepthBias = 0.004f / 4;
@@ -28,8 +27,13 @@ std::array<std::uint8_t, 4> rgba_of(const std::array<float, 3>& c) {
 
 }  // namespace
 
-PremiumScene::PremiumScene(std::shared_ptr<const Model> model, PremiumLayout layout, double ink_px)
-    : model_(std::move(model)), layout_(layout), ink_px_(ink_px), poser_(*model_) {
+PremiumScene::PremiumScene(std::shared_ptr<const Model> model, PremiumLayout layout, double ink_px,
+                           std::array<std::uint8_t, 4> ink_rgba)
+    : model_(std::move(model)),
+      layout_(layout),
+      ink_px_(ink_px),
+      ink_rgba_(ink_rgba),
+      poser_(*model_) {
   TOONFACE_CHECK(model_ != nullptr, "PremiumScene: a model");
   for (const ModelComponent& c : model_->components) {
     std::map<std::pair<int, int>, Edge> edges;
@@ -155,7 +159,7 @@ PremiumFrame PremiumScene::build(const avatar::RigParams& params) {
         corner[k].y_px += along[k] * uy + sx[k] * qy;
         corner[k].across_px = sx[k] * h;
         corner[k].half_px = h;
-        corner[k].rgba = kInk;
+        corner[k].rgba = ink_rgba_;
       }
       for (int k : {0, 1, 2, 2, 1, 3}) ink_.push_back(corner[k]);
     }

@@ -43,8 +43,10 @@ struct PremiumLayout {
 // Not thread-safe; one per renderer.
 class PremiumScene {
  public:
-  // Requires a parsed model (shared: scenes of one rig share it).
-  PremiumScene(std::shared_ptr<const Model> model, PremiumLayout layout, double ink_px);
+  // Requires a parsed model (shared: scenes of one rig share it). Ink
+  // ribbons `ink_px` wide in `ink_rgba`.
+  PremiumScene(std::shared_ptr<const Model> model, PremiumLayout layout, double ink_px,
+               std::array<std::uint8_t, 4> ink_rgba);
 
   // The frame for `params`: viewpoint (latitude, longitude) = (-pitch, yaw)
   // clamped to the grid for the shape, the turn itself not clamped; blink,
@@ -64,6 +66,7 @@ class PremiumScene {
   std::shared_ptr<const Model> model_;
   PremiumLayout layout_;
   double ink_px_;
+  std::array<std::uint8_t, 4> ink_rgba_;
   Poser poser_;
   // Per component, its edges (vertex pairs) and their faces (-1: a boundary).
   struct Edge {

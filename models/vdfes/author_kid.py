@@ -222,13 +222,20 @@ def upper_lid(open_amount):
     return shape
 
 
+FRINGE_POINTS = 40
+
+
 def fringe_shape(u):
-    """The bangs: a straight top under the hair's edge, a scalloped bottom."""
-    if u < 0.5:  # the top, right to left
-        x = 1 - 4 * u
-        return x, 1.0
-    x = -1 + 4 * (u - 0.5)
-    return x, -0.35 - 0.45 * abs(math.sin(3.5 * math.pi * (x + 1) / 2))
+    """The bangs: a straight top under the hair's edge, a scalloped bottom.
+    Each half of the FRINGE_POINTS runs corner to corner, so the loop is as
+    symmetric as the kid (both top corners and both bottom ones drawn)."""
+    half = FRINGE_POINTS // 2
+    k = round(u * FRINGE_POINTS)
+    if k < half:  # the top, right to left
+        return 1 - 2 * k / (half - 1), 1.0
+    x = -1 + 2 * (k - half) / (half - 1)
+    # Four scallops, as many on the left as on the right (the kid is symmetric).
+    return x, -0.35 - 0.45 * abs(math.sin(4 * math.pi * (x + 1) / 2))
 
 
 def ear_loop(side):
@@ -251,7 +258,7 @@ def features(expression):
     e = expression
     eye_y, eye_t = 2.0, 22.0
     f = []
-    f.append(("fringe", "outline", True, surface_loop(0, 20, 34, 8, 0.015, n=40, shape=fringe_shape, ell=HAIR)))
+    f.append(("fringe", "outline", True, surface_loop(0, 20, 34, 8, 0.015, n=FRINGE_POINTS, shape=fringe_shape, ell=HAIR)))
     for side, s in (("l", -1), ("r", 1)):
         f.append((f"ear_{side}", "outline", True, ear_loop(s)))
         lid_open = 0.0 if e == f"blink_{side}" else 0.85

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <set>
 
+#include "avatar/vdfes/build/model_build.hpp"
 #include "tests/vdfes/kid_model.hpp"
 
 namespace toonface::vdfes {
@@ -35,35 +36,37 @@ TEST(KidKeys, EveryKeyViewReproducesItsStrokesWithoutFolds) {
   const double px = measure_px_per_unit(kid.sketches.character);
   const SketchSet& neutral = kid.sketches.sets.front();
   int views = 0, styled_strokes = 0;
-  for (double lat : kid.sketches.character.latitudes_deg)
-    for (double lon : kid.sketches.character.longitudes_deg) {
-      const View view{lat, lon};
-      const auto strokes = strokes_at(kid.sketches, neutral, view);
-      ASSERT_FALSE(strokes.empty()) << lat << " " << lon;
-      const KeyPose pose = key_deformation(kid.base, kid.sketches, strokes, view);
-      const auto before = reproduction(kid.base, undeformed(kid.base, view), strokes, px);
-      const auto after = reproduction(kid.base, pose, strokes, px);
-      ASSERT_EQ(after.size(), strokes.size());
-      ASSERT_EQ(before.size(), strokes.size());
-      for (std::size_t i = 0; i < after.size(); ++i) {
-        const auto& a = after[i];
-        const std::string where =
-            "lat " + std::to_string(lat) + " lon " + std::to_string(lon) + " " + a.label;
-        EXPECT_LE(a.mean_px, 1.0) << where;
-        EXPECT_LE(a.p95_px, 2.0) << where;
-        EXPECT_LE(a.max_px, 4.0) << where;
-        if (styled(view, a.label)) {
-          EXPECT_LE(a.mean_px, 0.5 * before[i].mean_px) << where;
-          EXPECT_LE(a.max_px, 0.5 * before[i].max_px) << where;
-          ++styled_strokes;
-          std::printf("[ figures  ] styled %s: base %.2f/%.2f/%.2f px, key %.2f/%.2f/%.2f px\n",
-                      where.c_str(), before[i].mean_px, before[i].p95_px, before[i].max_px,
-                      a.mean_px, a.p95_px, a.max_px);
-        }
+  const auto keys = key_poses(kid.base, kid.sketches);  // as the model holds them
+  ASSERT_TRUE(keys.ok()) << keys.error().message;
+  ASSERT_EQ(keys->size(), 15u);  // 9 drawn, 6 mirrored
+  for (const KeyPose& pose : *keys) {
+    const View view = pose.view;
+    const double lat = view.latitude_deg, lon = view.longitude_deg;
+    const auto strokes = strokes_at(kid.sketches, neutral, view);
+    ASSERT_FALSE(strokes.empty()) << lat << " " << lon;
+    const auto before = reproduction(kid.base, undeformed(kid.base, view), strokes, px);
+    const auto after = reproduction(kid.base, pose, strokes, px);
+    ASSERT_EQ(after.size(), strokes.size());
+    ASSERT_EQ(before.size(), strokes.size());
+    for (std::size_t i = 0; i < after.size(); ++i) {
+      const auto& a = after[i];
+      const std::string where =
+          "lat " + std::to_string(lat) + " lon " + std::to_string(lon) + " " + a.label;
+      EXPECT_LE(a.mean_px, 1.0) << where;
+      EXPECT_LE(a.p95_px, 2.0) << where;
+      EXPECT_LE(a.max_px, 4.0) << where;
+      if (styled(view, a.label)) {
+        EXPECT_LE(a.mean_px, 0.5 * before[i].mean_px) << where;
+        EXPECT_LE(a.max_px, 0.5 * before[i].max_px) << where;
+        ++styled_strokes;
+        std::printf("[ figures  ] styled %s: base %.2f/%.2f/%.2f px, key %.2f/%.2f/%.2f px\n",
+                    where.c_str(), before[i].mean_px, before[i].p95_px, before[i].max_px, a.mean_px,
+                    a.p95_px, a.max_px);
       }
-      EXPECT_EQ(folded_triangles(kid.base, pose), 0) << lat << " " << lon;
-      ++views;
     }
+    EXPECT_EQ(folded_triangles(kid.base, pose), 0) << lat << " " << lon;
+    ++views;
+  }
   EXPECT_EQ(views, 15);  // 9 drawn, 6 mirrored
   EXPECT_EQ(styled_strokes, 3 * (4 + 4) + 3 * 2);
 }

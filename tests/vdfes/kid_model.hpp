@@ -13,6 +13,7 @@
 #include "avatar/vdfes/build/base_model.hpp"
 #include "avatar/vdfes/build/closed_surface.hpp"
 #include "avatar/vdfes/build/feature_curves.hpp"
+#include "avatar/vdfes/build/model_build.hpp"
 #include "avatar/vdfes/build/sketch.hpp"
 #include "tests/support/data_dir.hpp"
 
@@ -50,6 +51,22 @@ inline const KidModel& kid_model() {
     return k;
   }();
   return kid;
+}
+
+// The kid's premium model as `toonface vdfes build models/vdfes/kid` builds
+// it (4 s), once per test binary; empty (no components) when it does not
+// build, after failing the calling test.
+inline const toonface::vdfes::Model& kid_built_model() {
+  static const toonface::vdfes::Model model = [] {
+    auto built = toonface::vdfes::build_model(kid_folder().string());
+    EXPECT_TRUE(built.ok()) << built.error().message;
+    return built.ok() ? std::move(built).value() : toonface::vdfes::Model{};
+  }();
+  return model;
+}
+
+inline std::filesystem::path shipped_model_path() {
+  return toonface::testing::source_dir() / "models" / "rigs" / "premium_kid.vdfes";
 }
 
 }  // namespace toonface::testing::vdfes

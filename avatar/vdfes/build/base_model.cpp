@@ -153,7 +153,7 @@ Result<BaseModel> build_base_model(const Sketches& sketches) {
       if (c.depth == DepthRule::kSurface && surface) {
         const double offset = decal_offset(character, c);
         on_parent = [surface, offset](double x, double y) -> std::optional<double> {
-          const auto z = front_depth(*surface, {x, y});
+          const auto z = decal_depth(*surface, {x, y});
           if (!z) return std::nullopt;
           return *z + offset;
         };

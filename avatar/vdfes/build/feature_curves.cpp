@@ -55,6 +55,11 @@ std::optional<double> depth_straight_above_or_below(const Mesh& surface, Point2 
 
 }  // namespace
 
+std::optional<double> decal_depth(const Mesh& surface, Point2 xy) {
+  if (const auto z = front_depth(surface, xy)) return z;
+  return depth_straight_above_or_below(surface, xy);
+}
+
 Result<std::vector<Eigen::Vector3d>> lift_onto_surface(const std::vector<Point2>& front,
                                                        const Mesh& surface, double offset) {
   std::vector<std::optional<double>> z;

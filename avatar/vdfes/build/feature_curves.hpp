@@ -21,6 +21,12 @@ namespace toonface::vdfes {
 // `surface` is closed and oriented outward); nullopt when it misses.
 std::optional<double> front_depth(const Mesh& surface, Point2 xy);
 
+// Where a decal at (x, y) of the front view lies on `surface`: its
+// front_depth(), or where the surface does not cover the point (a fringe
+// hanging below the hair) the depth of the surface's edge straight above or
+// below it (half a head unit at most); nullopt beyond that.
+std::optional<double> decal_depth(const Mesh& surface, Point2 xy);
+
 // Each point of the front-view curve on `surface` (the front-most crossing
 // along the view ray), pushed `offset` toward the viewer: a decal's
 // boundary (eyes, brows, mouth, a fringe on the hair). A point the surface

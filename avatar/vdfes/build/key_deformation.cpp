@@ -308,6 +308,41 @@ KeyPose key_deformation(const BaseModel& base, const Sketches& sketches,
   return pose;
 }
 
+MirrorMap mirror_map(const BaseModel& base, const CharacterTemplate& character) {
+  MirrorMap map;
+  for (const ComponentMesh& cm : base.components) {
+    const Component* c = character.find(cm.name);
+    TOONFACE_CHECK(c != nullptr, "mirror_map(): a base model of this character");
+    const int partner = c->mirror.empty() ? base.index_of(cm.name) : base.index_of(c->mirror);
+    TOONFACE_CHECK(partner >= 0, "mirror_map(): the partner is built");
+    const Mesh& other = base.components[static_cast<std::size_t>(partner)].mesh;
+    std::vector<Attachment> on;
+    for (const Vector3d& v : cm.mesh.vertices) on.push_back(attach(other, {-v.x(), v.y(), v.z()}));
+    map.partner.push_back(partner);
+    map.on_partner.push_back(std::move(on));
+  }
+  return map;
+}
+
+KeyPose mirrored_pose(const BaseModel& base, const MirrorMap& map, const KeyPose& pose) {
+  KeyPose out{{pose.view.latitude_deg, -pose.view.longitude_deg}, {}, {}};
+  for (std::size_t c = 0; c < base.components.size(); ++c) {
+    const auto partner = static_cast<std::size_t>(map.partner[c]);
+    const Mesh& mesh = base.components[partner].mesh;
+    const auto& posed = pose.vertices[partner];
+    std::vector<Vector3d> v;
+    for (const Attachment& a : map.on_partner[c]) {
+      const auto& t = mesh.triangles[static_cast<std::size_t>(a.triangle)];
+      Vector3d p = Vector3d::Zero();
+      for (std::size_t k = 0; k < 3; ++k) p += a.weights[k] * posed[static_cast<std::size_t>(t[k])];
+      v.emplace_back(-p.x(), p.y(), p.z());
+    }
+    out.vertices.push_back(std::move(v));
+    out.fitted.push_back(pose.fitted[partner]);
+  }
+  return out;
+}
+
 std::vector<StrokeReproduction> reproduction(const BaseModel& base, const KeyPose& pose,
                                              const std::vector<Stroke>& strokes,
                                              double px_per_unit) {

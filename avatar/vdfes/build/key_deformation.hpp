@@ -45,6 +45,22 @@ KeyPose undeformed(const BaseModel& base, View view);
 KeyPose key_deformation(const BaseModel& base, const Sketches& sketches,
                         const std::vector<Stroke>& strokes, View view);
 
+// A symmetric character's left-right correspondence on the base model: per
+// component, where the mirror image of each of its vertices lies on its
+// partner's mesh (its own when it has none). Paired components built as
+// each other's mirror (base_model.hpp) correspond vertex for vertex.
+struct MirrorMap {
+  std::vector<int> partner;                         // per component
+  std::vector<std::vector<Attachment>> on_partner;  // per component, per vertex
+};
+MirrorMap mirror_map(const BaseModel& base, const CharacterTemplate& character);
+
+// The key at (latitude, -longitude) from the one at (latitude, longitude)
+// (design 2, "Key grid": drawn for longitudes >= 0 and mirrored at build
+// time): each vertex the mirror image (x -> -x) of its corresponding point
+// on the partner's posed surface. Mirror-symmetric by construction.
+KeyPose mirrored_pose(const BaseModel& base, const MirrorMap& map, const KeyPose& pose);
+
 // Key-view reproduction (design 6): per drawn stroke, the two-way distance
 // between it and the posed model's curve at the view (a loop role: the
 // projected boundary; silhouette and profile: the contour), in px at

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <optional>
 
 #include "avatar/vdfes/build/base_model.hpp"
 #include "avatar/vdfes/build/key_deformation.hpp"
@@ -25,6 +26,50 @@ std::vector<float> flattened(const KeyPose& pose) {
 using Displacement = std::map<int, std::vector<Eigen::Vector3d>>;  // by component
 
 }  // namespace
+
+Result<std::vector<KeyPose>> key_poses(const BaseModel& base, const Sketches& sketches,
+                                       ModelBuildReport* report) {
+  const CharacterTemplate& character = sketches.character;
+  // The drawn keys, then (a symmetric character) the mirrored ones from them.
+  const SketchSet& neutral = sketches.sets.front();
+  std::map<std::pair<double, double>, KeyPose> neutral_keys;
+  std::optional<MirrorMap> mirror;
+  for (const double lat : character.latitudes_deg)
+    for (const double lon : character.longitudes_deg) {
+      if (character.symmetric && lon < 0) continue;
+      const View view{lat, lon};
+      const auto strokes = strokes_at(sketches, neutral, view);
+      if (strokes.empty())
+        return Error{"set 'neutral': no drawing at lat=" + std::to_string(lat) +
+                     " lon=" + std::to_string(lon)};
+      const Stopwatch key_timer;
+      KeyPose pose = key_deformation(base, sketches, strokes, view);
+      if (report) report->key_ms.push_back(key_timer.elapsed_ms());
+      neutral_keys.emplace(std::pair{lat, lon}, std::move(pose));
+    }
+  if (character.symmetric) {
+    mirror = mirror_map(base, character);
+    // A longitude-0 key is its own mirror image: it and its mirror averaged
+    // (what the drawing and the meshes have of asymmetry goes).
+    for (const double lat : character.latitudes_deg) {
+      if (!neutral_keys.contains({lat, 0.0})) continue;
+      KeyPose& front = neutral_keys.at({lat, 0.0});
+      const KeyPose flipped = mirrored_pose(base, *mirror, front);
+      for (std::size_t c = 0; c < front.vertices.size(); ++c)
+        for (std::size_t i = 0; i < front.vertices[c].size(); ++i)
+          front.vertices[c][i] = 0.5 * (front.vertices[c][i] + flipped.vertices[c][i]);
+    }
+    for (const double lat : character.latitudes_deg)
+      for (const double lon : character.longitudes_deg)
+        if (lon < 0)
+          neutral_keys.emplace(std::pair{lat, lon},
+                               mirrored_pose(base, *mirror, neutral_keys.at({lat, -lon})));
+  }
+  std::vector<KeyPose> out;
+  for (const double lat : character.latitudes_deg)
+    for (const double lon : character.longitudes_deg) out.push_back(neutral_keys.at({lat, lon}));
+  return out;
+}
 
 Result<Model> build_model(const Sketches& sketches,
                           std::vector<std::pair<std::string, std::string>> provenance,
@@ -61,21 +106,14 @@ Result<Model> build_model(const Sketches& sketches,
     m.components.push_back(std::move(mc));
   }
 
-  const SketchSet& neutral = sketches.sets.front();
+  auto keys = key_poses(*base, sketches, &r);
+  if (!keys.ok()) return keys.error();
   std::map<std::pair<double, double>, KeyPose> neutral_keys;
-  for (const double lat : m.latitudes_deg)
-    for (const double lon : m.longitudes_deg) {
-      const View view{lat, lon};
-      const auto strokes = strokes_at(sketches, neutral, view);
-      if (strokes.empty())
-        return Error{"set 'neutral': no drawing at lat=" + std::to_string(lat) +
-                     " lon=" + std::to_string(lon) + " (nor its mirror)"};
-      const Stopwatch key_timer;
-      KeyPose pose = key_deformation(*base, sketches, strokes, view);
-      r.key_ms.push_back(key_timer.elapsed_ms());
-      m.keys.push_back(flattened(pose));
-      neutral_keys.emplace(std::pair{lat, lon}, std::move(pose));
-    }
+  for (KeyPose& k : *keys) {
+    m.keys.push_back(flattened(k));
+    neutral_keys.emplace(std::pair{k.view.latitude_deg, k.view.longitude_deg}, std::move(k));
+  }
+  const SketchSet& neutral = sketches.sets.front();
 
   // The action shapes, drawn at the front and the side.
   for (std::size_t s = 1; s < sketches.sets.size(); ++s) {

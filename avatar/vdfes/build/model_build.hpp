@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "avatar/vdfes/build/key_deformation.hpp"
 #include "avatar/vdfes/build/sketch.hpp"
 #include "avatar/vdfes/model.hpp"
 #include "common/result.hpp"
@@ -16,14 +17,20 @@ namespace toonface::vdfes {
 
 struct ModelBuildReport {
   double base_ms = 0;             // the base model
-  std::vector<double> key_ms;     // per key view, in the model's key order
+  std::vector<double> key_ms;     // per key view deformed (not the mirrored ones)
   std::vector<double> action_ms;  // per action set drawn (its front and side)
 };
 
+// The neutral key at every (latitude, longitude) of the grid, latitude
+// major: key_deformation() from the neutral set's strokes; for a symmetric
+// character the negative longitudes the mirrored_pose() of the positive
+// ones and each longitude-0 key averaged with its mirror image (it is its
+// own). Errors name the view not drawn.
+Result<std::vector<KeyPose>> key_poses(const BaseModel& base, const Sketches& sketches,
+                                       ModelBuildReport* report = nullptr);
+
 // The model of `sketches`:
-// - keys: key_deformation() at every (latitude, longitude) of the grid,
-//   from the neutral set's strokes (a symmetric character's negative
-//   longitudes from the mirrored drawing);
+// - keys: key_poses();
 // - actions: per action set, at the front and the side, the key deformation
 //   with its strokes in place of the neutral ones for the components it
 //   changes, less the neutral key, on those components' vertices; at the
