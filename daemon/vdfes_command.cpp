@@ -138,29 +138,31 @@ int run_vdfes_check(const VdfesCheckArgs& args) {
         {"largest_gap_to_parent", gap}};
   }
 
-  // The key deformations: per key view (drawn or mirrored) each stroke's
-  // two-way distance, the undeformed base model's and the key's.
-  for (const double lat : c.latitudes_deg)
-    for (const double lon : c.longitudes_deg) {
-      const vdfes::View view{lat, lon};
-      const auto strokes = vdfes::strokes_at(*sketches, sketches->sets.front(), view);
-      if (strokes.empty()) continue;
-      const Stopwatch key_timer;
-      const vdfes::KeyPose pose = vdfes::key_deformation(*base, *sketches, strokes, view);
-      const double key_ms = key_timer.elapsed_ms();
-      const auto before = vdfes::reproduction(*base, vdfes::undeformed(*base, view), strokes, px);
-      const auto after = vdfes::reproduction(*base, pose, strokes, px);
-      char label[48];
-      std::snprintf(label, sizeof label, "lat=%g lon=%g", lat, lon);
-      nlohmann::ordered_json j;
-      j["build_ms"] = key_ms;
-      j["folded_triangles"] = vdfes::folded_triangles(*base, pose);
-      for (std::size_t i = 0; i < after.size() && i < before.size(); ++i)
-        j["strokes"][after[i].label] = {
-            {"base_px", {before[i].mean_px, before[i].p95_px, before[i].max_px}},
-            {"key_px", {after[i].mean_px, after[i].p95_px, after[i].max_px}}};
-      out["key_views"][label] = j;
-    }
+  // The key deformations as the model holds them (drawn, or mirrored from
+  // the drawn ones): per key view each stroke's two-way distance, the
+  // undeformed base model's and the key's.
+  vdfes::ModelBuildReport report;
+  auto keys = vdfes::key_poses(*base, *sketches, &report);
+  if (!keys.ok()) {
+    print_error(args.folder + ": " + keys.error().message);
+    return kExitFailure;
+  }
+  out["key_views_build_ms"] = report.key_ms;
+  for (const vdfes::KeyPose& pose : *keys) {
+    const vdfes::View view = pose.view;
+    const auto strokes = vdfes::strokes_at(*sketches, sketches->sets.front(), view);
+    const auto before = vdfes::reproduction(*base, vdfes::undeformed(*base, view), strokes, px);
+    const auto after = vdfes::reproduction(*base, pose, strokes, px);
+    char label[48];
+    std::snprintf(label, sizeof label, "lat=%g lon=%g", view.latitude_deg, view.longitude_deg);
+    nlohmann::ordered_json j;
+    j["folded_triangles"] = vdfes::folded_triangles(*base, pose);
+    for (std::size_t i = 0; i < after.size() && i < before.size(); ++i)
+      j["strokes"][after[i].label] = {
+          {"base_px", {before[i].mean_px, before[i].p95_px, before[i].max_px}},
+          {"key_px", {after[i].mean_px, after[i].p95_px, after[i].max_px}}};
+    out["key_views"][label] = j;
+  }
   std::printf("%s\n", out.dump(1).c_str());
   return kExitOk;
 }

@@ -122,7 +122,9 @@ PremiumFrame PremiumScene::build(const avatar::RigParams& params) {
     std::vector<bool> front(c.triangles.size());
     for (std::size_t t = 0; t < c.triangles.size(); ++t) {
       const auto nrm = face_normal(c.triangles[t]);
-      front[t] = nrm[2] > 0;
+      // Edge-on faces count as turned away: a flat cut seen exactly edge-on
+      // (the hair's at latitude 0) has its rim inked.
+      front[t] = nrm[2] > 0.05f * std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
       // A closed surface's back is behind its front; a patch is two-sided
       // (an ear seen from behind), shaded by its side toward the viewer.
       if (!front[t] && c.closed) continue;
