@@ -1,18 +1,36 @@
 #include "avatar/sheet.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
+
+#include "avatar/vdfes/model.hpp"
 
 namespace toonface::avatar {
 
-std::vector<SheetCell> sheet_cells() {
+std::vector<SheetCell> sheet_cells(const Rig* rig) {
   std::vector<SheetCell> cells;
-  for (int pitch = 20; pitch >= -20; pitch -= 10) {
-    for (int yaw = -30; yaw <= 30; yaw += 15) {
-      RigParams p;
-      p.yaw_deg = yaw;
-      p.pitch_deg = pitch;
-      cells.push_back({"yaw " + std::to_string(yaw) + " pitch " + std::to_string(pitch), p});
+  const auto degrees = [](double v) { return std::to_string(static_cast<int>(std::lround(v))); };
+  if (rig != nullptr && rig->premium) {
+    const auto& lat = rig->premium->latitudes_deg;
+    const auto& lon = rig->premium->longitudes_deg;
+    for (auto l = lat.rbegin(); l != lat.rend(); ++l) {
+      for (const double g : lon) {
+        RigParams p;
+        p.yaw_deg = g;
+        p.pitch_deg = -*l;
+        cells.push_back({"lat " + degrees(*l) + " lon " + degrees(g), p});
+      }
+      while (cells.size() % kSheetColumns != 0) cells.push_back({"", RigParams{}});
+    }
+  } else {
+    for (int pitch = 20; pitch >= -20; pitch -= 10) {
+      for (int yaw = -30; yaw <= 30; yaw += 15) {
+        RigParams p;
+        p.yaw_deg = yaw;
+        p.pitch_deg = pitch;
+        cells.push_back({"yaw " + std::to_string(yaw) + " pitch " + std::to_string(pitch), p});
+      }
     }
   }
   auto add = [&](std::string label, auto set) {
@@ -59,9 +77,12 @@ std::vector<SheetCell> sheet_cells() {
 }
 
 Result<SheetImage> render_sheet(const RenderSettings& cell_settings) {
-  auto renderer = Renderer::create(cell_settings);
+  auto rig =
+      load_rig(cell_settings.rig_path.empty() ? builtin_rig_path("kid") : cell_settings.rig_path);
+  if (!rig.ok()) return rig.error();
+  const std::vector<SheetCell> cells = sheet_cells(&rig.value());
+  auto renderer = Renderer::create(cell_settings, std::move(rig).value());
   if (!renderer.ok()) return renderer.error();
-  const std::vector<SheetCell> cells = sheet_cells();
   const int cw = cell_settings.width_px, ch = cell_settings.height_px;
   const int rows = (static_cast<int>(cells.size()) + kSheetColumns - 1) / kSheetColumns;
   SheetImage sheet;
@@ -89,6 +110,7 @@ Result<SheetImage> render_sheet(const RenderSettings& cell_settings) {
       px[3] = 255;
     }
   }
+  sheet.cells = cells;
   return sheet;
 }
 

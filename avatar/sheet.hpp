@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "avatar/renderer.hpp"
+#include "avatar/rig.hpp"
 #include "avatar/rig_params.hpp"
 #include "common/result.hpp"
 
@@ -17,14 +18,18 @@ struct SheetCell {
 };
 
 // Yaw -30..30 x pitch -20..20 in 15/10 degree steps (row-major, pitch
-// falling down the rows), then the expressions, `columns` per row.
-std::vector<SheetCell> sheet_cells();
+// falling down the rows), then the expressions, `columns` per row. For a
+// premium rig (rig->premium) its key grid instead of the yaw x pitch one:
+// a row per latitude (from above first), a cell per longitude (yaw =
+// longitude, pitch = -latitude), kSheetColumns to a row.
+std::vector<SheetCell> sheet_cells(const Rig* rig = nullptr);
 inline constexpr int kSheetColumns = 5;
 
 struct SheetImage {
   int width_px = 0;
   int height_px = 0;
   std::vector<std::uint8_t> rgba;  // top-down, straight alpha
+  std::vector<SheetCell> cells;    // what each cell shows, row-major
 };
 
 // Renders every cell at cell size (settings.width_px x height_px) with one

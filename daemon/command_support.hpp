@@ -26,9 +26,10 @@ std::unique_ptr<tracker::FaceTracker> create_tracker_or_report(const Config& con
 Result<cv::Mat> read_image(const std::string& path, int imread_flags);
 Result<cv::Mat> read_gray_image(const std::string& path);
 
-// Writes each cell's label (avatar::sheet_cells()) in its lower left corner
-// of a contact sheet (avatar::render_sheet(), any channel order), light on
-// a dark outline so it reads on any background.
-void label_sheet(cv::Mat& sheet, int cell_width_px, int cell_height_px);
+// Writes each cell's label (`cells`, avatar::render_sheet()'s) in its lower
+// left corner of a contact sheet (any channel order), light on a dark
+// outline so it reads on any background.
+void label_sheet(cv::Mat& sheet, const std::vector<avatar::SheetCell>& cells, int cell_width_px,
+                 int cell_height_px);
 
 }  // namespace toonface::daemon

@@ -165,8 +165,8 @@ Result<cv::Mat> read_image(const std::string& path, int imread_flags) {
   return image;
 }
 
-void label_sheet(cv::Mat& sheet, int cell_width_px, int cell_height_px) {
-  const std::vector<avatar::SheetCell> cells = avatar::sheet_cells();
+void label_sheet(cv::Mat& sheet, const std::vector<avatar::SheetCell>& cells, int cell_width_px,
+                 int cell_height_px) {
   const double scale = std::max(0.3, cell_height_px / 420.0);
   const int thin = std::max(1, static_cast<int>(std::lround(2 * scale)));
   const cv::Scalar light =
@@ -608,7 +608,7 @@ int run_render(const RenderArgs& args) {
     }
     auto& image = sheet.value();
     cv::Mat rgba(image.height_px, image.width_px, CV_8UC4, image.rgba.data());
-    label_sheet(rgba, settings.width_px, settings.height_px);
+    label_sheet(rgba, image.cells, settings.width_px, settings.height_px);
     return write_png(args.sheet_path, image.rgba.data(), image.width_px, image.height_px,
                      static_cast<std::size_t>(image.width_px) * 4);
   }

@@ -193,7 +193,7 @@ Status write_sheet(const std::string& path, const std::string& rig_path, const c
   if (!sheet.ok()) return sheet.error();
   avatar::SheetImage& s = sheet.value();
   cv::Mat rgba(s.height_px, s.width_px, CV_8UC4, s.rgba.data());
-  label_sheet(rgba, cell.width_px, cell.height_px);
+  label_sheet(rgba, s.cells, cell.width_px, cell.height_px);
   cv::Mat bgr;
   cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
   cv::Mat left;

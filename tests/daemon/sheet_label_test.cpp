@@ -22,7 +22,7 @@ TEST(SheetLabels, EveryCellGetsItsLabelInItsLowerLeftCornerAndNothingElseChanges
   const int cells = static_cast<int>(avatar::sheet_cells().size());
   const int rows = (cells + avatar::kSheetColumns - 1) / avatar::kSheetColumns;
   cv::Mat sheet(rows * ch, avatar::kSheetColumns * cw, CV_8UC4, cv::Scalar(60, 90, 60, 255));
-  label_sheet(sheet, cw, ch);
+  label_sheet(sheet, avatar::sheet_cells(), cw, ch);
   for (int k = 0; k < cells; ++k) {
     const int x0 = (k % avatar::kSheetColumns) * cw, y0 = (k / avatar::kSheetColumns) * ch;
     EXPECT_GT(light_pixels(sheet, {x0, y0 + ch - ch / 5, cw / 2, ch / 5}), 20) << "cell " << k;
