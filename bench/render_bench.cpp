@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <string>
@@ -22,6 +23,7 @@
 #include "avatar/renderer.hpp"
 #include "avatar/rig.hpp"
 #include "common/pinned_runs.hpp"
+#include "common/stats.hpp"
 
 namespace {
 
@@ -43,8 +45,14 @@ Renderer& renderer_for(const std::string& rig_name, int width, int height) {
     settings.height_px = height;
     toonface::avatar::Rig rig;  // "empty": no parts, just clear + readback
     if (rig_name != "empty") {
-      const std::string file = rig_name.substr(0, rig_name.find('_'));
-      auto loaded = toonface::avatar::load_rig(toonface::avatar::builtin_rig_path(file));
+      // "premium_kid": the built VDFES model beside the 2.5D rigs.
+      const std::string path =
+          rig_name == "premium_kid"
+              ? (std::filesystem::path(toonface::avatar::builtin_rig_path("kid")).parent_path() /
+                 "premium_kid.vdfes")
+                    .string()
+              : toonface::avatar::builtin_rig_path(rig_name.substr(0, rig_name.find('_')));
+      auto loaded = toonface::avatar::load_rig(path);
       if (!loaded.ok()) {
         std::fprintf(stderr, "%s\n", loaded.error().message.c_str());
         std::exit(1);
@@ -85,9 +93,8 @@ void BM_Render(benchmark::State& state, const std::string& rig_name) {
     ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
-  std::sort(ms.begin(), ms.end());
-  state.counters["median_ms"] = ms[ms.size() / 2];
-  state.counters["p99_ms"] = ms[std::min(ms.size() - 1, ms.size() * 99 / 100)];
+  state.counters["median_ms"] = toonface::median(ms);
+  state.counters["p99_ms"] = toonface::percentile(ms, 0.99);
   state.counters["triangles"] = static_cast<double>(renderer.last_triangle_count());
   state.SetLabel(std::to_string(g_cores) + (g_cores == 1 ? " core" : " cores"));
 }
@@ -99,6 +106,8 @@ void sizes(benchmark::internal::Benchmark* b) {
 BENCHMARK_CAPTURE(BM_Render, clear_readback, std::string("empty"))->Apply(sizes);
 BENCHMARK_CAPTURE(BM_Render, kid, std::string("kid"))->Apply(sizes);
 BENCHMARK_CAPTURE(BM_Render, cat, std::string("cat"))->Apply(sizes);
+// The premium rig (docs/vdfes.md): goal median <= 2x the kid's, p99 <= 12 ms at 640x480, 1 core.
+BENCHMARK_CAPTURE(BM_Render, premium_kid, std::string("premium_kid"))->Apply(sizes);
 // The same without antialiasing, to show what the coverage costs.
 BENCHMARK_CAPTURE(BM_Render, kid_no_aa, std::string("kid_noaa"))->Apply(sizes);
 

@@ -28,7 +28,8 @@ set(parser_sources
   portrait/colours.cpp portrait/compose.cpp portrait/descriptors.cpp portrait/drawing.cpp
   portrait/face_stats.cpp portrait/image_features.cpp
   portrait/match.cpp portrait/organ_library.cpp portrait/portrait.cpp
-  avatar/vdfes/build/character.cpp avatar/vdfes/build/sketch.cpp avatar/vdfes/build/svg.cpp)
+  avatar/vdfes/build/character.cpp avatar/vdfes/build/sketch.cpp avatar/vdfes/build/svg.cpp
+  avatar/vdfes/model.cpp avatar/vdfes/poser.cpp)
 list(TRANSFORM parser_sources PREPEND ${PROJECT_SOURCE_DIR}/)
 
 if(TOONFACE_FUZZ OR TOONFACE_SANITIZE)

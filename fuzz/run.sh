@@ -55,6 +55,7 @@ shipped() {
     face_stats) echo models/portrait/face_stats.json ;;
     vdfes_template) echo models/vdfes/kid/template.json ;;
     vdfes_svg) echo models/vdfes/kid/*.svg ;;
+    vdfes_model) ;;  # the shipped model's megabyte would slow every mutation; fuzz/seeds has a small one
   esac
 }
 
@@ -66,6 +67,7 @@ dict_of() {
     smile_model | emotion_model) echo fuzz/dicts/svm_json.dict ;;
     shape_predictor) ;;
     vdfes_svg) echo fuzz/dicts/svg.dict ;;
+    vdfes_model) echo fuzz/dicts/json.dict ;;
     *) echo fuzz/dicts/json.dict ;;
   esac
 }

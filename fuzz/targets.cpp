@@ -12,6 +12,8 @@
 #include "avatar/rig.hpp"
 #include "avatar/scene.hpp"
 #include "avatar/vdfes/build/sketch.hpp"
+#include "avatar/vdfes/model.hpp"
+#include "avatar/vdfes/poser.hpp"
 #include "daemon/config.hpp"
 #include "daemon/io/sink.hpp"
 #include "portrait/compose.hpp"
@@ -217,6 +219,19 @@ Outcome vdfes_svg(std::string_view bytes) {
   return first;
 }
 
+// A premium rig's built model (avatar/vdfes/model.hpp), posed once as the
+// renderer's first frame would: every action half on, at the grid's middle.
+Outcome vdfes_model(std::string_view bytes) {
+  auto model = vdfes::parse_model(bytes, "fuzz-model.vdfes");
+  if (!model) return model.error().message;
+  vdfes::Poser poser(*model);
+  const std::vector<double> half(model->actions.size(), 0.5);
+  const auto& lat = model->latitudes_deg;
+  const auto& lon = model->longitudes_deg;
+  poser.pose((lat.front() + lat.back()) / 2, (lon.front() + lon.back()) / 2, half);
+  return std::nullopt;
+}
+
 constexpr std::array kTargets = {
     Target{"config", config},
     Target{"rig", rig},
@@ -233,6 +248,7 @@ constexpr std::array kTargets = {
     Target{"face_stats", face_stats},
     Target{"vdfes_template", vdfes_template},
     Target{"vdfes_svg", vdfes_svg},
+    Target{"vdfes_model", vdfes_model},
 };
 
 }  // namespace

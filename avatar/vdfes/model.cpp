@@ -26,7 +26,7 @@ void put_u32(std::string& out, std::uint32_t v) {
 
 template <typename T>
 void put_array(std::string& out, const T* data, std::size_t count) {
-  out.append(reinterpret_cast<const char*>(data), count * sizeof(T));
+  if (count > 0) out.append(reinterpret_cast<const char*>(data), count * sizeof(T));
 }
 
 // Reads the arrays in order, each bounds-checked against what is left.
@@ -41,7 +41,7 @@ class ArrayReader {
                         std::to_string(count * sizeof(T)) + " bytes, " +
                         std::to_string(bytes_.size() - at_) + " left");
     std::vector<T> out(count);
-    std::memcpy(out.data(), bytes_.data() + at_, count * sizeof(T));
+    if (count > 0) std::memcpy(out.data(), bytes_.data() + at_, count * sizeof(T));
     at_ += count * sizeof(T);
     return out;
   }
