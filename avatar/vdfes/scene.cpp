@@ -12,7 +12,7 @@
 namespace toonface::vdfes {
 namespace {
 
-// Head units toward the viewer (in depth units): less than the 0.005 between
+// Head units toward the viewer (in depth units): less than the 0.01 between
 // overlapping decals, or a pupil's outline shows through the lid closed over it.
 constexpr float kInkDepthBias = 0.004f / 4;
 constexpr double kNeckPivotY = -0.85;  // roll turns the picture about (0, this)

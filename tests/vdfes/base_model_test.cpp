@@ -119,10 +119,11 @@ TEST(KidBaseModel, EveryComponentIsBuiltAndHangsOnItsParent) {
     }
     EXPECT_EQ(cm.parent, c->parent.empty() ? -1 : kid.base.index_of(c->parent)) << cm.name;
     EXPECT_EQ(cm.attachment.size(), c->parent.empty() ? 0u : cm.mesh.vertices.size()) << cm.name;
-    // A decal lies on its parent: 0.01 head units out, within the meshes'
-    // facets (the fringe hangs below the hair's cut: docs/vdfes.md).
+    // A decal lies on its parent: its offset out (0.01, a lid over its
+    // pupil 0.02), within the meshes' facets (the fringe hangs below the
+    // hair's cut: docs/vdfes.md).
     if (c->depth == DepthRule::kSurface && cm.name != "fringe") {
-      for (const Attachment& a : cm.attachment) EXPECT_LT(a.gap, 0.02) << cm.name;
+      for (const Attachment& a : cm.attachment) EXPECT_LT(a.gap, 0.03) << cm.name;
     }
   }
   // The nose's base ring on the skull.

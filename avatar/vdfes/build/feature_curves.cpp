@@ -188,7 +188,7 @@ double decal_offset(const CharacterTemplate& character, const Component& compone
       if (sibling.name == component.name) break;
       earlier += sibling.parent == component.parent;
     }
-  return 0.01 * levels + 0.005 * earlier;
+  return 0.01 * levels + 0.01 * earlier;
 }
 
 Result<std::map<std::string, FeatureCurve>> feature_curves(

@@ -37,7 +37,7 @@ Result<std::vector<Eigen::Vector3d>> lift_onto_surface(const std::vector<Point2>
                                                        const Mesh& surface, double offset);
 
 // How far a decal stands out of its nearest closed ancestor, head units:
-// 0.01 per level below it, and on a patch (whose decals overlap) 0.005
+// 0.01 per level below it, and on a patch (whose decals overlap) 0.01
 // more per earlier sibling (the template lists them back to front: an
 // eye's lid over its pupil, not at its depth). Requires a component of
 // `character`.
