@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "tests/daemon/rendered_frames.hpp"
 #include "tests/integration/helpers.hpp"
 #include "tests/realtime/daemon_support.hpp"
 #include "tests/support/data_dir.hpp"
@@ -19,34 +20,6 @@ namespace toonface::testing {
 namespace {
 
 namespace fs = std::filesystem;
-
-double mean_abs_diff(const cv::Mat& a, const cv::Mat& b) {
-  cv::Mat d;
-  cv::absdiff(a, b, d);
-  const cv::Scalar m = cv::mean(d);
-  return (m[0] + m[1] + m[2]) / 3;
-}
-
-// Frame `index` of a video, as ffmpeg decodes it.
-cv::Mat frame_of(const std::string& video, int index, const TempDir& dir) {
-  const std::string png = dir / ("frame-" + std::to_string(index) + ".png");
-  const auto r = run("ffmpeg -nostdin -loglevel error -y -i " + shell_quote(video) +
-                         " -vf 'select=eq(n\\," + std::to_string(index) + ")' -frames:v 1 " + png,
-                     dir.path(), "ffmpeg-frame");
-  if (r.exit_code != 0) return {};
-  return cv::imread(png);
-}
-
-// The generic rig (the kid) drawn with the parameters of one line of a
-// replay's --params-log.
-cv::Mat kid_with(const nlohmann::json& logged, const TempDir& dir, const std::string& name) {
-  std::string cmd = toonface_exe() + " render --rig kid --out " + (dir / (name + ".png"));
-  for (const auto& [param, value] : logged["params"].items())
-    cmd += " -p " + param + "=" + std::to_string(value.get<double>());
-  const auto r = run(cmd, dir.path(), "render-" + name);
-  if (r.exit_code != 0) return {};
-  return cv::imread(dir / (name + ".png"));
-}
 
 TEST(PortraitRig, AReplayStartsAsTheKidAndEndsAsThePersonsPortrait) {
   TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
@@ -65,8 +38,8 @@ TEST(PortraitRig, AReplayStartsAsTheKidAndEndsAsThePersonsPortrait) {
   const auto last = nlohmann::json::parse(lines.back());
   const cv::Mat shown_first = frame_of(dir / "p.mkv", 0, dir);
   const cv::Mat shown_last = frame_of(dir / "p.mkv", static_cast<int>(lines.size()) - 1, dir);
-  const cv::Mat kid_first = kid_with(first, dir, "kid-first");
-  const cv::Mat kid_last = kid_with(last, dir, "kid-last");
+  const cv::Mat kid_first = rig_with("kid", first, dir, "kid-first");
+  const cv::Mat kid_last = rig_with("kid", last, dir, "kid-last");
   ASSERT_FALSE(shown_first.empty() || shown_last.empty() || kid_first.empty() || kid_last.empty());
   // The kid at first (the file's coding aside), someone else at the end.
   EXPECT_LT(mean_abs_diff(shown_first, kid_first), 3.0);

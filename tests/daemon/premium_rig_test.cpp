@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "common/file_read.hpp"
+#include "tests/daemon/rendered_frames.hpp"
 #include "tests/integration/helpers.hpp"
 #include "tests/realtime/daemon_support.hpp"
 #include "tests/support/data_dir.hpp"
@@ -17,32 +18,6 @@ namespace toonface::testing {
 namespace {
 
 namespace fs = std::filesystem;
-
-double mean_abs_diff(const cv::Mat& a, const cv::Mat& b) {
-  cv::Mat d;
-  cv::absdiff(a, b, d);
-  const cv::Scalar m = cv::mean(d);
-  return (m[0] + m[1] + m[2]) / 3;
-}
-
-cv::Mat frame_of(const std::string& video, int index, const TempDir& dir) {
-  const std::string png = dir / ("frame-" + std::to_string(index) + ".png");
-  const auto r = run("ffmpeg -nostdin -loglevel error -y -i " + shell_quote(video) +
-                         " -vf 'select=eq(n\\," + std::to_string(index) + ")' -frames:v 1 " + png,
-                     dir.path(), "ffmpeg-frame");
-  if (r.exit_code != 0) return {};
-  return cv::imread(png);
-}
-
-// The premium rig drawn by `render` with one line of a --params-log.
-cv::Mat premium_with(const nlohmann::json& logged, const TempDir& dir, const std::string& name) {
-  std::string cmd = toonface_exe() + " render --rig premium_kid --out " + (dir / (name + ".png"));
-  for (const auto& [param, value] : logged["params"].items())
-    cmd += " -p " + param + "=" + std::to_string(value.get<double>());
-  const auto r = run(cmd, dir.path(), "render-" + name);
-  if (r.exit_code != 0) return {};
-  return cv::imread(dir / (name + ".png"));
-}
 
 TEST(PremiumRig, AReplayOfARealClipDrawsItWithThePersonsTurnsAndFaces) {
   TOONFACE_REQUIRE_DATA(clip, "video/webcam/video14.wmv");
@@ -67,7 +42,7 @@ TEST(PremiumRig, AReplayOfARealClipDrawsItWithThePersonsTurnsAndFaces) {
   for (const std::size_t i : {left, right}) {
     const cv::Mat shown = frame_of(dir / "p.mkv", static_cast<int>(i), dir);
     const cv::Mat drawn =
-        premium_with(nlohmann::json::parse(lines[i]), dir, "at" + std::to_string(i));
+        rig_with("premium_kid", nlohmann::json::parse(lines[i]), dir, "at" + std::to_string(i));
     ASSERT_FALSE(shown.empty() || drawn.empty()) << i;
     // The premium rig with that frame's parameters (the file's coding aside).
     EXPECT_LT(mean_abs_diff(shown, drawn), 3.0) << "frame " << i;
