@@ -157,6 +157,99 @@ std::vector<Vector2d> as_vectors(const std::vector<Point2>& p) {
   return out;
 }
 
+// The component mapped by the 2D similarity taking its projected boundary
+// onto the drawn loop, in the view's frame (design 2, "The similarity"):
+// translation between the means, scale by the RMS spread, the turn between
+// the principal axes when both loops are elongated; depth scaled alike
+// about the boundary's mean depth.
+std::vector<Vector3d> similar_onto(std::vector<Vector3d> v, const std::vector<int>& boundary,
+                                   const Stroke& loop, View view) {
+  const Shape2 from = shape_of(as_vectors(projected_loop(v, boundary, view)));
+  const Shape2 to = shape_of(as_vectors(loop.points));
+  const double scale = from.spread > 1e-12 ? to.spread / from.spread : 1.0;
+  double turn = 0;
+  if (from.elongated && to.elongated) {
+    turn = std::remainder(to.angle - from.angle, std::numbers::pi);
+    if (std::abs(turn) > std::numbers::pi / 6) turn = 0;  // an axis swap, not a turn
+  }
+  const Eigen::Rotation2Dd r(turn);
+  double depth = 0;
+  for (int i : boundary)
+    depth +=
+        view_of(v[static_cast<std::size_t>(i)], view).z() / static_cast<double>(boundary.size());
+  for (Vector3d& p : v) {
+    const Vector3d q = view_of(p, view);
+    const Vector2d xy = to.mean + scale * (r * (Vector2d(q.x(), q.y()) - from.mean));
+    p = world_of({xy.x(), xy.y(), depth + scale * (q.z() - depth)}, view);
+  }
+  return v;
+}
+
+// Eq. (2) over the component's mesh, its similarity-aligned shape's detail
+// kept: per iteration each `seen` boundary vertex pulled onto its loop
+// stroke (matched by arc length, no reach: a lid closing moves its lower
+// edge 30 px), each contour vertex not on the boundary onto the closest
+// point of its silhouette or profile within `reach` (an open stroke's ends
+// aside), keeping depth.
+std::vector<Vector3d> fitted_to_strokes(const ComponentMesh& cm, const Component& comp,
+                                        std::vector<Vector3d> v,
+                                        const std::vector<const Stroke*>& strokes,
+                                        const std::vector<int>& seen, View view, double reach) {
+  LaplacianFit solver(cm.mesh);
+  const std::vector<Vector3d> aligned = v;
+  const std::set<int> on_boundary(cm.boundary.begin(), cm.boundary.end());
+  const std::set<int> visible(seen.begin(), seen.end());
+  const double weight = comp.solver.constraint;
+  for (int it = 0; it < std::max(1, comp.solver.iterations); ++it) {
+    std::vector<LaplacianFit::Pull> pulls;
+    for (const Stroke* s : strokes) {
+      if (loop_role(s->role)) {
+        const auto targets = matched_by_length(as_vectors(projected_loop(v, cm.boundary, view)),
+                                               as_vectors(s->points));
+        for (std::size_t k = 0; k < cm.boundary.size(); ++k) {
+          const int i = cm.boundary[k];
+          if (!visible.contains(i)) continue;
+          const Vector3d q = view_of(v[static_cast<std::size_t>(i)], view);
+          pulls.push_back({i, world_of({targets[k].x(), targets[k].y(), q.z()}, view), weight});
+        }
+        continue;
+      }
+      for (int i : contour_vertices(Mesh{v, cm.mesh.triangles}, view)) {
+        if (on_boundary.contains(i)) continue;
+        const Vector3d q = view_of(v[static_cast<std::size_t>(i)], view);
+        const auto c = closest_on_polyline(s->points, s->closed, {q.x(), q.y()});
+        if (!c || c->distance >= reach || (!s->closed && c->at_end)) continue;
+        pulls.push_back({i, world_of({c->point.x, c->point.y, q.z()}, view), weight});
+      }
+    }
+    if (pulls.empty()) break;
+    v = solver.solve(aligned, comp.solver.laplacian, pulls, v, 1e-4);
+  }
+  return v;
+}
+
+// A decal stays on its parent: moved in the image plane it kept its depth,
+// and stretched over a bulge (a lid closing over its eye) it went under it.
+// Each vertex under the parent's posed surface (`parent`, the parent's
+// vertices with `triangles`) goes back out to it along the view ray, at
+// `offset`; never in.
+std::vector<Vector3d> kept_on_parent(std::vector<Vector3d> v,
+                                     const std::vector<std::array<int, 3>>& triangles,
+                                     const std::vector<Vector3d>& parent, double offset,
+                                     View view) {
+  Mesh surface{{}, triangles};
+  for (const Vector3d& p : parent) surface.vertices.push_back(view_of(p, view));
+  for (Vector3d& p : v) {
+    Vector3d q = view_of(p, view);
+    const auto z = front_depth(surface, {q.x(), q.y()});
+    if (z && q.z() < *z + offset) {
+      q.z() = *z + offset;
+      p = world_of(q, view);
+    }
+  }
+  return v;
+}
+
 }  // namespace
 
 std::vector<Stroke> strokes_at(const Sketches& sketches, const SketchSet& set, View view) {
@@ -213,87 +306,17 @@ KeyPose key_deformation(const BaseModel& base, const Sketches& sketches,
       if (!occluders.hides(view_of(v[static_cast<std::size_t>(i)], view))) seen.push_back(i);
     const bool closed = comp->type == ComponentType::kClosed;
     const bool fit = !mine.empty() && (closed || seen.size() >= 3 || !loop);
-    if (fit && loop) {
-      // The similarity taking the projected boundary onto the drawn loop,
-      // in the view's frame (design 2, "The similarity").
-      const Shape2 from = shape_of(as_vectors(projected_loop(v, cm.boundary, view)));
-      const Shape2 to = shape_of(as_vectors(loop->points));
-      const double scale = from.spread > 1e-12 ? to.spread / from.spread : 1.0;
-      double turn = 0;
-      if (from.elongated && to.elongated) {
-        turn = std::remainder(to.angle - from.angle, std::numbers::pi);
-        if (std::abs(turn) > std::numbers::pi / 6) turn = 0;  // an axis swap, not a turn
-      }
-      const Eigen::Rotation2Dd r(turn);
-      double depth = 0;
-      for (int i : cm.boundary)
-        depth += view_of(v[static_cast<std::size_t>(i)], view).z() /
-                 static_cast<double>(cm.boundary.size());
-      for (Vector3d& p : v) {
-        const Vector3d q = view_of(p, view);
-        const Vector2d xy = to.mean + scale * (r * (Vector2d(q.x(), q.y()) - from.mean));
-        p = world_of({xy.x(), xy.y(), depth + scale * (q.z() - depth)}, view);
-      }
-    }
     if (fit) {
-      // Eq. (2): the similarity-aligned shape's detail kept, the strokes pulled.
-      LaplacianFit solver(cm.mesh);
-      const std::vector<Vector3d> aligned = v;
-      const std::set<int> on_boundary(cm.boundary.begin(), cm.boundary.end());
-      const int iterations = std::max(1, comp->solver.iterations);
-      for (int it = 0; it < iterations; ++it) {
-        std::vector<LaplacianFit::Pull> pulls;
-        const auto pull = [&](int i, const Stroke& s, bool skip_ends) {
-          const Vector3d q = view_of(v[static_cast<std::size_t>(i)], view);
-          const auto c = closest_on_polyline(s.points, s.closed, {q.x(), q.y()});
-          if (!c || c->distance >= reach || (skip_ends && c->at_end)) return;
-          pulls.push_back(
-              {i, world_of({c->point.x, c->point.y, q.z()}, view), comp->solver.constraint});
-        };
-        Mesh now{v, cm.mesh.triangles};
-        for (const Stroke* s : mine) {
-          if (loop_role(s->role)) {
-            const auto targets = matched_by_length(as_vectors(projected_loop(v, cm.boundary, view)),
-                                                   as_vectors(s->points));
-            const std::set<int> visible(seen.begin(), seen.end());
-            for (std::size_t k = 0; k < cm.boundary.size(); ++k) {
-              const int i = cm.boundary[k];
-              if (!visible.contains(i)) continue;
-              const Vector3d q = view_of(v[static_cast<std::size_t>(i)], view);
-              // No reach: the match is along the whole loop, not the nearest
-              // point (a lid closing moves its lower edge 30 px).
-              pulls.push_back({i, world_of({targets[k].x(), targets[k].y(), q.z()}, view),
-                               comp->solver.constraint});
-            }
-          } else {  // a silhouette or a profile: the contour
-            for (int i : contour_vertices(now, view))
-              if (!on_boundary.contains(i)) pull(i, *s, !s->closed);
-          }
-        }
-        if (pulls.empty()) break;
-        v = solver.solve(aligned, comp->solver.laplacian, pulls, v, 1e-4);
-      }
-      // A decal stays on its parent: moved in the image plane, it kept its
-      // depth, and stretched over a bulge (a lid closing over its eye) it
-      // went under it. Each vertex goes back to the parent's surface along
-      // the view ray, at its offset, when it went under it.
+      if (loop) v = similar_onto(std::move(v), cm.boundary, *loop, view);
+      v = fitted_to_strokes(cm, *comp, std::move(v), mine, seen, view, reach);
       if (comp->depth == DepthRule::kSurface && cm.parent >= 0) {
         const ComponentMesh& parent = base.components[static_cast<std::size_t>(cm.parent)];
         const Component* pc = sketches.character.find(parent.name);
         const double offset =
             decal_offset(sketches.character, *comp) -
             (pc->type == ComponentType::kClosed ? 0.0 : decal_offset(sketches.character, *pc));
-        std::vector<Vector3d> surface;
-        for (const Vector3d& p : pose.vertices[static_cast<std::size_t>(cm.parent)])
-          surface.push_back(view_of(p, view));
-        for (Vector3d& p : v) {
-          Vector3d q = view_of(p, view);
-          const auto z = front_depth(Mesh{surface, parent.mesh.triangles}, {q.x(), q.y()});
-          if (z && q.z() < *z + offset) {  // under it: out to it, never in
-            q.z() = *z + offset;
-            p = world_of(q, view);
-          }
-        }
+        v = kept_on_parent(std::move(v), parent.mesh.triangles,
+                           pose.vertices[static_cast<std::size_t>(cm.parent)], offset, view);
       }
     }
     pose.vertices.push_back(v);
