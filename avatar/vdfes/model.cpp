@@ -96,6 +96,7 @@ std::string serialize_model(const Model& model) {
                                {"colour", c.colour},
                                {"closed", c.closed},
                                {"contours", c.contours},
+                               {"gaze", c.gaze},
                                {"first_vertex", c.first_vertex},
                                {"vertex_count", c.vertex_count},
                                {"triangles", c.triangles.size()},
@@ -186,8 +187,8 @@ Result<Model> parse_model(std::string_view bytes, const std::string& origin) {
     for (const auto& c : comps) {
       const std::string where = origin + ": component " + std::to_string(m.components.size());
       json_reader::check_keys(c,
-                              {"name", "parent", "colour", "closed", "contours", "first_vertex",
-                               "vertex_count", "triangles", "boundary"},
+                              {"name", "parent", "colour", "closed", "contours", "gaze",
+                               "first_vertex", "vertex_count", "triangles", "boundary"},
                               where);
       ModelComponent mc;
       if (!field(c, "name", where).is_string()) fail(where + ": name: expected a string");
@@ -209,6 +210,10 @@ Result<Model> parse_model(std::string_view bytes, const std::string& origin) {
       if (!field(c, "contours", where).is_boolean())
         fail(where + ": contours: expected true or false");
       mc.contours = field(c, "contours", where).get<bool>();
+      if (!field(c, "gaze", where).is_boolean()) fail(where + ": gaze: expected true or false");
+      mc.gaze = field(c, "gaze", where).get<bool>();
+      if (mc.gaze && mc.parent < 0)
+        fail(where + ": gaze: a component that follows the gaze has a parent");
       mc.first_vertex = count_of(c, "first_vertex", where, kMaxVertices);
       mc.vertex_count = count_of(c, "vertex_count", where, kMaxVertices);
       if (mc.first_vertex != next_vertex || mc.vertex_count < 3)

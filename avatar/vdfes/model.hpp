@@ -24,6 +24,7 @@ struct ModelComponent {
   std::array<float, 3> colour{1, 1, 1};  // sRGB 0..1
   bool closed = false;                   // a closed surface; else a patch with a boundary
   bool contours = false;                 // its contours inked (closed surfaces, extrusions)
+  bool gaze = false;                     // follows the gaze within its parent (a pupil)
   int first_vertex = 0;                  // its vertices are [first, first + count)
   int vertex_count = 0;
   std::vector<std::array<int, 3>> triangles;  // model-wide indices, counter-clockwise outside

@@ -1,6 +1,8 @@
 #include "avatar/vdfes/poser.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
+#include <cmath>
 
 #include "common/check.hpp"
 
@@ -18,10 +20,48 @@ AxisWeights axis_weights(const std::vector<double>& keys_deg, double angle_deg) 
 }
 
 Poser::Poser(const Model& model)
-    : model_(&model), vertices_(3 * static_cast<std::size_t>(model.vertex_count)) {}
+    : model_(&model), vertices_(3 * static_cast<std::size_t>(model.vertex_count)) {
+  // The rooms at the front key (the one nearest latitude and longitude 0).
+  const AxisWeights la = axis_weights(model.latitudes_deg, 0);
+  const AxisWeights lo = axis_weights(model.longitudes_deg, 0);
+  const std::vector<float>& front =
+      model.keys[model.key_index(la.w_hi > 0.5 ? la.hi : la.lo, lo.w_hi > 0.5 ? lo.hi : lo.lo)];
+  const auto extent = [&](const ModelComponent& c, int axis) {
+    float lo_v = 1e30f, hi_v = -1e30f;
+    for (int v = c.first_vertex; v < c.first_vertex + c.vertex_count; ++v) {
+      const float x = front[3 * static_cast<std::size_t>(v) + static_cast<std::size_t>(axis)];
+      lo_v = std::min(lo_v, x), hi_v = std::max(hi_v, x);
+    }
+    return std::pair{lo_v, hi_v};
+  };
+  for (const ModelComponent& c : model.components) {
+    if (!c.gaze || c.parent < 0) continue;
+    const ModelComponent& parent = model.components[static_cast<std::size_t>(c.parent)];
+    const auto [px0, px1] = extent(parent, 0);
+    const auto [py0, py1] = extent(parent, 1);
+    const auto [cx0, cx1] = extent(c, 0);
+    const auto [cy0, cy1] = extent(c, 1);
+    // The parent's plane z = a x + b y + c, least squares (normal equations).
+    Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d atz = Eigen::Vector3d::Zero();
+    for (int v = parent.first_vertex; v < parent.first_vertex + parent.vertex_count; ++v) {
+      const std::size_t k = 3 * static_cast<std::size_t>(v);
+      const Eigen::Vector3d row(front[k], front[k + 1], 1.0);
+      ata += row * row.transpose();
+      atz += row * front[k + 2];
+    }
+    const Eigen::Vector3d plane = ata.ldlt().solve(atz);
+    constexpr float kShare = 0.7f;
+    gaze_.push_back({c.first_vertex, c.vertex_count, kShare * std::max(0.0f, cx0 - px0),
+                     kShare * std::max(0.0f, px1 - cx1), kShare * std::max(0.0f, cy0 - py0),
+                     kShare * std::max(0.0f, py1 - cy1), static_cast<float>(plane.x()),
+                     static_cast<float>(plane.y())});
+  }
+}
 
 std::span<const float> Poser::pose(double latitude_deg, double longitude_deg,
-                                   std::span<const double> action_weights) {
+                                   std::span<const double> action_weights, double gaze_x,
+                                   double gaze_y) {
   const AxisWeights la = axis_weights(model_->latitudes_deg, latitude_deg);
   const AxisWeights lo = axis_weights(model_->longitudes_deg, longitude_deg);
   std::fill(vertices_.begin(), vertices_.end(), 0.0f);
@@ -47,6 +87,19 @@ std::span<const float> Poser::pose(double latitude_deg, double longitude_deg,
           vertices_[v + 1] += wa * o[3 * e + 1];
           vertices_[v + 2] += wa * o[3 * e + 2];
         }
+      }
+    }
+  double gx = std::isfinite(gaze_x) ? gaze_x : 0, gy = std::isfinite(gaze_y) ? gaze_y : 0;
+  if (const double length = std::hypot(gx, gy); length > 1) gx /= length, gy /= length;
+  if (gx != 0 || gy != 0)
+    for (const GazeRoom& g : gaze_) {
+      const float dx = static_cast<float>(gx * (gx > 0 ? g.right : g.left));
+      const float dy = static_cast<float>(gy * (gy > 0 ? g.up : g.down));
+      const float dz = g.dz_dx * dx + g.dz_dy * dy;
+      for (int v = g.first; v < g.first + g.count; ++v) {
+        vertices_[3 * static_cast<std::size_t>(v)] += dx;
+        vertices_[3 * static_cast<std::size_t>(v) + 1] += dy;
+        vertices_[3 * static_cast<std::size_t>(v) + 2] += dz;
       }
     }
   return vertices_;

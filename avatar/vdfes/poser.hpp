@@ -29,14 +29,26 @@ class Poser {
   // The vertices (3 floats each, head units before the view's rotation) at
   // (latitude, longitude) = (-pitch, yaw): sum over the cell's corners of
   // w_lat w_lon (key + sum_a weight_a offset_a). `action_weights` holds one
-  // weight per model action (0..1; fewer: the rest 0). Valid until the next
-  // call. Exact at a key view; continuous across cells.
+  // weight per model action (0..1; fewer: the rest 0). Then each gaze
+  // component (a pupil) moved within its parent by (`gaze_x`, `gaze_y`)
+  // (x toward the image's right, y up; a vector longer than 1 shortened to
+  // 1) times the room its parent leaves it that way at the front key (70%
+  // of the gap between their extents), sliding along the parent's plane
+  // (else it sinks into the eye's curve). Valid until the next call. Exact
+  // at a key view (no action, no gaze); continuous across cells.
   std::span<const float> pose(double latitude_deg, double longitude_deg,
-                              std::span<const double> action_weights = {});
+                              std::span<const double> action_weights = {}, double gaze_x = 0,
+                              double gaze_y = 0);
 
  private:
   const Model* model_;
   std::vector<float> vertices_;
+  struct GazeRoom {
+    int first = 0, count = 0;                     // the component's vertices
+    float left = 0, right = 0, down = 0, up = 0;  // head units it may move each way
+    float dz_dx = 0, dz_dy = 0;  // the parent's slope (a plane fitted to it): it slides on it
+  };
+  std::vector<GazeRoom> gaze_;
 };
 
 }  // namespace toonface::vdfes

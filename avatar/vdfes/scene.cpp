@@ -78,7 +78,7 @@ PremiumFrame PremiumScene::build(const avatar::RigParams& params) {
   const double roll =
       (std::isfinite(params.roll_deg) ? params.roll_deg : 0) * std::numbers::pi / 180;
   const std::vector<double> weights = action_weights(params);
-  const std::span<const float> v = poser_.pose(-pitch, yaw, weights);
+  const std::span<const float> v = poser_.pose(-pitch, yaw, weights, params.gaze_x, params.gaze_y);
   const double cr = std::cos(roll), sr = std::sin(roll);
   const std::size_t n = static_cast<std::size_t>(model_->vertex_count);
   for (std::size_t i = 0; i < n; ++i) {

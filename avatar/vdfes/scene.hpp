@@ -50,8 +50,9 @@ class PremiumScene {
 
   // The frame for `params`: viewpoint (latitude, longitude) = (-pitch, yaw)
   // clamped to the grid for the shape, the turn itself not clamped; blink,
-  // brow raise and jaw open from the eyes, brows and mouth; roll turns the
-  // picture about the neck. Valid until the next build().
+  // brow raise and jaw open from the eyes, brows and mouth, the pupils
+  // following the gaze; roll turns the picture about the neck. Valid until
+  // the next build().
   PremiumFrame build(const avatar::RigParams& params);
 
   // The action weights build() gives the model's actions for `params`

@@ -455,6 +455,7 @@ def template():
         comps.append(comp("eye_" + side, "patch", "skull", ["outline"], "surface", "extremes", "eye_" + other))
         comps.append(comp("pupil_" + side, "patch", "eye_" + side, ["outline"], "surface", "extremes",
                           "pupil_" + other))
+        comps[-1]["gaze"] = True  # the pupil looks where the person looks
         comps.append(comp("lid_" + side, "patch", "eye_" + side, ["outline"], "surface", "extremes",
                           "lid_" + other))
         comps.append(comp("brow_" + side, "patch", "skull", ["outline"], "surface", "extremes", "brow_" + other))

@@ -198,5 +198,59 @@ TEST(PremiumActions, EachDoesWhatItSaysOnItsOwnComponentsAtEveryLongitude) {
   EXPECT_NEAR(area(m, l, "lid_l"), right, 0.01 * right);
 }
 
+// Its boundary's mean x, y (front view).
+std::pair<double, double> middle(const Model& m, std::span<const float> v,
+                                 const std::string& name) {
+  for (const ModelComponent& c : m.components) {
+    if (c.name != name) continue;
+    double x = 0, y = 0;
+    for (int i : c.boundary)
+      x += v[3 * static_cast<std::size_t>(i)], y += v[3 * static_cast<std::size_t>(i) + 1];
+    return {x / static_cast<double>(c.boundary.size()), y / static_cast<double>(c.boundary.size())};
+  }
+  ADD_FAILURE() << "no component " << name;
+  return {0, 0};
+}
+
+// Whether every boundary point of `inner` lies inside `outer`'s boundary (front view).
+bool within(const Model& m, std::span<const float> v, const std::string& inner,
+            const std::string& outer) {
+  std::vector<Point2> loop;
+  const ModelComponent* in = nullptr;
+  for (const ModelComponent& c : m.components) {
+    if (c.name == outer)
+      for (int i : c.boundary)
+        loop.push_back(
+            {v[3 * static_cast<std::size_t>(i)], v[3 * static_cast<std::size_t>(i) + 1]});
+    if (c.name == inner) in = &c;
+  }
+  if (!in || loop.empty()) return false;
+  for (int i : in->boundary)
+    if (!inside(loop, v[3 * static_cast<std::size_t>(i)], v[3 * static_cast<std::size_t>(i) + 1]))
+      return false;
+  return true;
+}
+
+TEST(PremiumGaze, ThePupilsLookWhereThePersonLooksAndStayInTheirEyes) {
+  auto loaded = read_model(shipped_model_path().string());
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  const Model& m = *loaded;
+  Poser poser(m);
+  const std::vector<float> rest(poser.pose(0, 0).begin(), poser.pose(0, 0).end());
+  for (const char* side : {"l", "r"}) {
+    const std::string pupil = std::string("pupil_") + side, eye = std::string("eye_") + side;
+    const auto [x0, y0] = middle(m, rest, pupil);
+    for (const auto& [gx, gy] :
+         {std::pair{1.0, 0.0}, {-1.0, 0.0}, {0.0, 1.0}, {0.0, -1.0}, {1.0, 1.0}}) {
+      const auto v = poser.pose(0, 0, {}, gx, gy);
+      const auto [x, y] = middle(m, v, pupil);
+      EXPECT_GT((x - x0) * gx + (y - y0) * gy, 0.015) << pupil << " gaze " << gx << "," << gy;
+      EXPECT_TRUE(within(m, v, pupil, eye)) << pupil << " gaze " << gx << "," << gy;
+      // Nothing else moves.
+      EXPECT_NEAR(middle(m, v, eye).first, middle(m, rest, eye).first, 1e-9);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace toonface::vdfes

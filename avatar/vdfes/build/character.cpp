@@ -62,9 +62,10 @@ E one_of(const std::string& value, std::initializer_list<std::pair<std::string_v
 }
 
 Component parse_component(const json& j, const std::string& where) {
-  check_keys(
-      j, {"name", "type", "parent", "strokes", "depth", "anchors", "mirror", "colour", "solver"},
-      where);
+  check_keys(j,
+             {"name", "type", "parent", "strokes", "depth", "anchors", "mirror", "colour", "solver",
+              "gaze"},
+             where);
   Component c;
   c.name = text(j, "name", where);
   if (c.name.empty() || c.name.find('.') != std::string::npos)
@@ -123,6 +124,10 @@ Component parse_component(const json& j, const std::string& where) {
   if (c.depth == DepthRule::kMirror && c.mirror.empty())
     fail(w + ".depth: 'mirror' needs a mirror partner");
   c.colour = colour(text(j, "colour", w), w + ".colour");
+  if (j.contains("gaze")) {
+    if (!j["gaze"].is_boolean()) fail(w + ".gaze: expected true or false");
+    c.gaze = j["gaze"].get<bool>();
+  }
   if (j.contains("solver")) {
     const json& s = j["solver"];
     check_keys(s, {"laplacian_weight", "constraint_weight", "iterations"}, w + ".solver");

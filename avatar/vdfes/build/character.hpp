@@ -44,6 +44,7 @@ struct Component {
   AnchorRule anchors = AnchorRule::kExtremes;
   std::string mirror;                     // its left/right partner, "" if none
   std::array<double, 3> colour{1, 1, 1};  // sRGB 0..1, from "#rrggbb"
+  bool gaze = false;                      // follows the gaze within its parent (a pupil in its eye)
   SolverWeights solver;
 };
 

@@ -96,6 +96,7 @@ Result<Model> build_model(const Sketches& sketches,
     for (std::size_t k = 0; k < 3; ++k) mc.colour[k] = static_cast<float>(c->colour[k]);
     mc.closed = c->type == ComponentType::kClosed;
     mc.contours = mc.closed || c->type == ComponentType::kExtrude;
+    mc.gaze = c->gaze && cm.parent >= 0;
     mc.first_vertex = m.vertex_count;
     mc.vertex_count = static_cast<int>(cm.mesh.vertices.size());
     for (const auto& t : cm.mesh.triangles)
