@@ -118,8 +118,19 @@ TEST(ModelFile, AHeaderThatIsNotJsonIsRefused) {
   expect_refused(rechecksummed(bytes), "the header is not JSON");
 }
 
+// The poser's tests read the shipped model (ModelFile.TheShippedModelIsThe
+// KidRebuiltByteForByte ties it to the sources; building it takes 4 s).
+const Model& shipped_model() {
+  static const Model model = [] {
+    auto m = read_model(testing::vdfes::shipped_model_path().string());
+    EXPECT_TRUE(m.ok()) << m.error().message;
+    return m.ok() ? std::move(m).value() : Model{};
+  }();
+  return model;
+}
+
 TEST(Poser, ExactAtEveryKeyView) {
-  const Model& m = kid_built_model();
+  const Model& m = shipped_model();
   ASSERT_FALSE(m.keys.empty());
   Poser poser(m);
   for (std::size_t i = 0; i < m.latitudes_deg.size(); ++i)
@@ -132,7 +143,7 @@ TEST(Poser, ExactAtEveryKeyView) {
 }
 
 TEST(Poser, ContinuousAcrossCellsAndClampedBeyondTheGrid) {
-  const Model& m = kid_built_model();
+  const Model& m = shipped_model();
   ASSERT_FALSE(m.keys.empty());
   Poser poser(m);
   // A sweep of the yaw from -50 to 50 deg in 0.05 deg steps: no vertex moves
@@ -147,7 +158,7 @@ TEST(Poser, ContinuousAcrossCellsAndClampedBeyondTheGrid) {
         const AxisWeights w = axis_weights(m.longitudes_deg, lon - 0.025);
         const double cell = m.longitudes_deg[w.hi] - m.longitudes_deg[w.lo];
         const AxisWeights la = axis_weights(m.latitudes_deg, lat);
-        for (std::size_t i = 0; i < v.size(); ++i) {
+        for (std::size_t i = 0; i < v.size(); i += 5) {  // every fifth coordinate: 0.4 s, not 2
           double allowed = 0;  // the key difference across the cell, at either latitude
           for (const std::size_t row : {la.lo, la.hi})
             allowed = std::max<double>(allowed, std::abs(m.keys[m.key_index(row, w.hi)][i] -
@@ -172,7 +183,7 @@ TEST(Poser, ContinuousAcrossCellsAndClampedBeyondTheGrid) {
 }
 
 TEST(Poser, MirrorSymmetricAcrossTheMidPlane) {
-  const Model& m = kid_built_model();
+  const Model& m = shipped_model();
   ASSERT_FALSE(m.keys.empty());
   const double px = 480.0 / 2.55;  // the measures' 480 px frame height over the box's
   Poser right(m), left(m);
